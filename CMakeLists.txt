@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.25)
+project(triaxdem VERSION 0.1.0 LANGUAGES CXX)
+
+# Release is the default build: the engine is meant to be fast.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(DEM_NATIVE "Tune for the build machine (-march=native)" ON)
+option(DEM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(DEM_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(DEM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+find_package(OpenMP REQUIRED COMPONENTS CXX)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(toml11 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(ZLIB REQUIRED)
+
+# Warnings on everywhere; floating-point contraction off so that the scalar and
+# the SIMD paths of a loop give the same bits (determinism across thread counts),
+# and no errno on sqrt so that the pair loop vectorises.
+add_library(dem_options INTERFACE)
+target_compile_options(dem_options INTERFACE
+  -Wall -Wextra -Wpedantic -ffp-contract=off -fno-math-errno
+  $<$<BOOL:${DEM_NATIVE}>:-march=native>)
+if(DEM_SANITIZE)
+  target_compile_options(dem_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -O1 -g)
+  target_link_options(dem_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+add_subdirectory(dumpfile)
+add_subdirectory(engine)
+add_subdirectory(boundaries)
+add_subdirectory(membrane)
+add_subdirectory(analysis)
+add_subdirectory(scene)
+add_subdirectory(tools)
+
+if(DEM_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(DEM_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,4 @@
+# Google Benchmark kernels and the peer-scene throughput driver (docs/performance.md).
+add_executable(bench_kernels bench_kernels.cpp)
+target_link_libraries(bench_kernels PRIVATE dem_scene benchmark::benchmark dem_options)
+target_compile_definitions(bench_kernels PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

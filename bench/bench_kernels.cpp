@@ -1,0 +1,44 @@
+// Google Benchmark cases for the neighbour build and the contact-force kernel, on the peer
+// packing of ../shared/bench (4,000 steel spheres, six walls).
+#include <benchmark/benchmark.h>
+#include <omp.h>
+
+#include "dem/scene/scene.hpp"
+
+namespace {
+
+std::unique_ptr<dem::scene::Scene> peer_scene(int threads) {
+  omp_set_num_threads(threads);
+  auto sc = dem::scene::load_scene(std::string(DEM_SOURCE_DIR) + "/scenes/bench/peer-4k.toml");
+  sc->sim.initialise();
+  sc->sim.run(200);  // settle the history so the kernel sees sticking and sliding contacts
+  return sc;
+}
+
+void BM_NeighbourBuild(benchmark::State& st) {
+  auto sc = peer_scene(int(st.range(0)));
+  for (auto _ : st) sc->sim.rebuild();
+  st.counters["particles/s"] = benchmark::Counter(double(sc->sim.particles().size()),
+                                                  benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_NeighbourBuild)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_ContactForces(benchmark::State& st) {
+  auto sc = peer_scene(int(st.range(0)));
+  for (auto _ : st) sc->sim.compute_forces();
+  st.counters["pairs/s"] = benchmark::Counter(double(sc->sim.pairs().size()),
+                                              benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_ContactForces)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+void BM_FullStep(benchmark::State& st) {
+  auto sc = peer_scene(int(st.range(0)));
+  for (auto _ : st) sc->sim.step();
+  st.counters["particle-steps/s"] = benchmark::Counter(
+      double(sc->sim.particles().size()), benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_FullStep)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,52 @@
+// The sphere–sphere pair list: Verlet neighbours within r_i + r_j + skin, each pair once,
+// with its tangential spring (contact history) and its force of the last step.
+//
+// Orientation: a pair (i, j) is stored with id(i) < id(owner(j)) (or, for a particle and its
+// own image, with the canonical image), so a contact keeps its orientation and its key
+// (id_i, id_j, image) through reordering and rebuilds. Pairs are sorted by i, then j.
+// The force on i is stored per pair; a per-particle gather sums them in a fixed order
+// (i-side CSR, then j-side CSR), which makes results independent of the thread count.
+#pragma once
+#include <cstdint>
+
+#include "dem/aligned.hpp"
+
+namespace dem {
+
+struct PairList {
+  Array<std::int32_t> i, j;  // particle indices; j >= n_real is a ghost
+  Array<double> sx, sy, sz;  // tangential spring (accumulated tangential displacement)
+  Array<double> fx, fy, fz;  // force on i
+  Array<double> tix, tiy, tiz, tjx, tjy, tjz;  // torque on i and on j
+
+  Array<std::int32_t> i_begin;  // pairs [i_begin[p], i_begin[p+1]) have i == p (real p)
+  Array<std::int32_t> j_begin;  // j_index[j_begin[p] .. j_begin[p+1]) lists pairs with j == p
+  Array<std::int32_t> j_index;
+
+  std::size_t size() const { return i.size(); }
+  void resize(std::size_t n);
+};
+
+/// Sphere–wall contact candidates of all walls: the particles within reach of a wall at the
+/// last rebuild, grouped by wall, with their springs and the force and torque of the last
+/// step on the particle. The gather adds them per particle in wall order (p_begin/p_index).
+struct WallContactList {
+  Array<std::int32_t> particle, wall;
+  Array<double> sx, sy, sz;              // tangential spring
+  Array<double> fx, fy, fz;              // force on the particle
+  Array<double> tx, ty, tz;              // torque on the particle
+  std::vector<std::int32_t> wall_begin;  // entries of wall w: [wall_begin[w], wall_begin[w+1])
+  Array<std::int32_t> p_begin, p_index;  // entries of real particle p, in wall order
+
+  std::size_t size() const { return particle.size(); }
+  void resize(std::size_t n);
+};
+
+/// A contact's key for history: stable ids and image.
+struct ContactKey {
+  std::uint64_t a, b;
+  std::int32_t image;
+  friend auto operator<=>(const ContactKey&, const ContactKey&) = default;
+};
+
+}  // namespace dem

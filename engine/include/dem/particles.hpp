@@ -1,0 +1,50 @@
+// The particle store: a struct of arrays (DESIGN.md "Data").
+//
+// Indices [0, n_real) are the particles this engine owns; [n_real, n_real + n_ghost) are
+// ghosts: rotated copies of owned particles seen through a periodic image (boundaries/wedge)
+// or, later, a halo from another rank. A ghost carries its owner's stable id. Ghosts are
+// rebuilt with the neighbour list; their kinematics are refreshed from the owner every step.
+#pragma once
+#include <cstdint>
+
+#include "dem/aligned.hpp"
+
+namespace dem {
+
+struct ParticleStore {
+  // Kinematics (real + ghost).
+  Array<double> x, y, z;
+  Array<double> vx, vy, vz;
+  Array<double> wx, wy, wz;  // spin (angular velocity)
+  // Force and torque accumulators (real + ghost).
+  Array<double> fx, fy, fz;
+  Array<double> tx, ty, tz;
+  // Properties (real + ghost).
+  Array<double> radius;
+  Array<double> inv_mass;     // 0 for a particle that does not move
+  Array<double> inv_inertia;  // 0 for a particle that does not rotate
+  Array<std::uint32_t> material;
+  Array<std::uint64_t> id;  // stable id: names a particle in dumps, history and analysis
+  // Real particles only.
+  Array<double> rotx, roty, rotz;  // accumulated rotation vector, integral of spin dt
+  Array<double> x0, y0, z0;        // positions at the last neighbour build (skin check)
+  // Ghost bookkeeping: ghost g (array index n_real + g) is owner ghost_owner[g] seen
+  // through image ghost_image[g].
+  Array<std::int32_t> ghost_owner;
+  Array<std::int32_t> ghost_image;
+
+  std::size_t n_real = 0;
+  std::size_t n_ghost = 0;
+
+  std::size_t size() const { return n_real; }
+  std::size_t total() const { return n_real + n_ghost; }
+
+  /// Resize the real part (drops ghosts).
+  void resize_real(std::size_t n);
+  /// Resize the ghost part; real entries are kept.
+  void resize_ghosts(std::size_t ng);
+  /// Apply a permutation to the real particles: new index k holds old index perm[k].
+  void permute(const std::vector<std::int32_t>& perm);
+};
+
+}  // namespace dem

@@ -1,0 +1,161 @@
+// The simulation: particle store, materials, walls, pair list and the time step.
+//
+// One step (velocity Verlet, DESIGN.md "Steps of one time step"):
+//   half kick + drift -> walls move -> rebuild if needed (wrap, reorder, ghosts, cells,
+//   pairs, history merge) or refresh ghosts -> pair kernel -> gather -> ghost forces back to
+//   owners -> walls -> force contributors (membrane, ...) -> half kick -> step hooks
+//   (controllers) -> outputs (the caller's).
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dem/contact_law.hpp"
+#include "dem/images.hpp"
+#include "dem/material.hpp"
+#include "dem/pair_list.hpp"
+#include "dem/particles.hpp"
+#include "dem/timer.hpp"
+#include "dem/vec3.hpp"
+#include "dem/wall.hpp"
+
+namespace dem {
+
+class Simulation;
+
+/// A part of a scene that adds forces every step after the walls (the membrane, ...).
+class ForceContributor {
+ public:
+  virtual ~ForceContributor() = default;
+  virtual void add_forces(Simulation& sim) = 0;
+  virtual Phase phase() const { return Phase::Membrane; }
+};
+
+/// A part of a scene that acts after each step (platen controllers, servos).
+class StepHook {
+ public:
+  virtual ~StepHook() = default;
+  virtual void after_step(Simulation& sim) = 0;
+};
+
+struct SimulationParams {
+  double dt = 0.0;              // time step [s]
+  double skin = 0.0;            // Verlet skin [m]
+  Vec3 gravity{0, 0, 0};        // [m/s^2]; zero unless the scene asks
+  int reorder_every = 1;        // reorder along a space-filling curve every N rebuilds (0: never)
+  double local_damping = 0.0;   // Cundall's non-viscous local damping coefficient (0: off)
+  double global_damping = 0.0;  // viscous global damping rate [1/s] (0: off)
+};
+
+struct RunCounters {
+  std::uint64_t step = 0;
+  double time = 0.0;
+  std::uint64_t rebuilds = 0;
+  std::uint64_t last_rebuild_step = 0;
+};
+
+class Simulation {
+ public:
+  Simulation();
+  ~Simulation();
+
+  // ---- set-up -------------------------------------------------------------------------
+  MaterialTable materials;
+  SimulationParams params;
+  std::vector<PlanarWall> walls;
+
+  /// Adds a particle; returns its index (before any reordering).
+  std::size_t add_particle(std::uint64_t id, const Vec3& pos, double radius, std::uint32_t material,
+                           const Vec3& vel = Vec3::Zero(), const Vec3& spin = Vec3::Zero());
+  void set_ghost_source(std::unique_ptr<GhostSource> src);
+  const GhostSource* ghost_source() const { return ghosts_.get(); }
+  void add_force_contributor(std::shared_ptr<ForceContributor> c);
+  void add_step_hook(std::shared_ptr<StepHook> h);
+
+  /// Computes masses, chooses the kernel, builds the neighbour list and the first forces.
+  /// Must be called once after set-up and before step().
+  void initialise();
+  bool initialised() const { return initialised_; }
+
+  /// Rayleigh time step: min over particles of pi r sqrt(rho/G)/(0.1631 nu + 0.8766),
+  /// with the scaled density. Valid before initialise().
+  double rayleigh_time_step() const;
+  /// Hertz contact duration 2.87 (m*^2/(R* E*^2 v))^(1/5) of two of the smallest
+  /// particles of the stiffest material, at impact speed v.
+  double hertz_contact_duration(double v) const;
+
+  // ---- stepping -----------------------------------------------------------------------
+  void step();
+  void run(std::uint64_t steps);
+  /// Forces a neighbour rebuild at the next step.
+  void request_rebuild() { rebuild_requested_ = true; }
+  /// The phases of a step on their own, for benchmarks and tests.
+  void rebuild();
+  void compute_forces();
+
+  // ---- state ----------------------------------------------------------------------------
+  ParticleStore& particles() { return p_; }
+  const ParticleStore& particles() const { return p_; }
+  const PairList& pairs() const { return pairs_; }
+  const WallContactList& wall_contacts() const { return wall_contacts_; }
+  const RunCounters& counters() const { return counters_; }
+  PhaseTimers& timers() { return timers_; }
+  const PhaseTimers& timers() const { return timers_; }
+  KernelFeatures features() const { return features_; }
+  /// Overrides the kernel chosen from the scene (for tests and benchmarks).
+  void force_features(const KernelFeatures& f);
+
+  // ---- measurements (not in the hot path) ---------------------------------------------
+  double kinetic_energy_translational() const;
+  double kinetic_energy_rotational() const;
+  double elastic_energy() const;      // sphere–sphere and sphere–wall contacts
+  std::size_t contact_count() const;  // touching sphere–sphere pairs (each once)
+  /// Sum over touching sphere–sphere contacts of f (x) l (force on i, branch l = x_i - x_j),
+  /// so that sigma = this / V is the Love–Weber stress, compression positive.
+  Mat3 contact_virial() const;
+  /// Volume that the walls enclose when six walls form an axis-aligned box; 0 otherwise.
+  double wall_enclosed_volume() const;
+  /// Pair index range of real particle p in the i-side CSR.
+  std::size_t index_of_id(std::uint64_t id) const;  // linear search; tests and tools only
+
+ private:
+  void compute_masses();
+  void choose_kernel();
+  void refresh_ghosts();
+  void pair_forces();
+  void gather_forces();
+  void wall_forces();
+  void wall_totals();
+  void half_kick();
+  double kick_drift();  // returns the largest squared displacement since the last build
+  bool need_rebuild(double max_disp2) const;
+
+  ParticleStore p_;
+  PairList pairs_;
+  WallContactList wall_contacts_;
+  std::unique_ptr<GhostSource> ghosts_;
+  std::vector<std::shared_ptr<ForceContributor>> contributors_;
+  std::vector<std::shared_ptr<StepHook>> hooks_;
+  RunCounters counters_;
+  PhaseTimers timers_;
+  KernelFeatures features_;
+  bool features_forced_ = false;
+  bool initialised_ = false;
+  bool rebuild_requested_ = false;
+  double max_disp2_ = 0.0;
+  std::vector<ContactCoef> coef_;          // per material pair, row-major
+  std::vector<std::int32_t> ghost_begin_;  // ghosts of real p: [ghost_begin_[p], ghost_begin_[p+1])
+  std::vector<std::int32_t> ghost_list_;   // ghost indices grouped by owner
+  using PairKernel = void (*)(Simulation&);
+  PairKernel pair_kernel_ = nullptr;
+  template <bool F, bool R, bool D>
+  friend void pair_kernel_impl(Simulation&);
+  template <bool F, bool R, bool D>
+  friend void wall_kernel_impl(Simulation&);
+  using WallKernel = void (*)(Simulation&);
+  WallKernel wall_kernel_ = nullptr;
+};
+
+}  // namespace dem

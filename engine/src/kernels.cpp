@@ -1,0 +1,358 @@
+// The per-step hot loops: sphere–sphere pair kernel, the gather, walls, integration.
+#include <omp.h>
+
+#include <cmath>
+
+#include "dem/contact_law.hpp"
+#include "dem/simulation.hpp"
+
+namespace dem {
+
+// The pair loop; Coef(i, j) returns the pair's ContactCoef (loop-invariant for a
+// single-material scene, a gather from the table otherwise).
+template <bool F, bool R, bool D, class CoefFn>
+void pair_loop(const ParticleStore& p, PairList& pl, double dt, CoefFn coef_of) {
+  const double* __restrict x = p.x.data();
+  const double* __restrict y = p.y.data();
+  const double* __restrict z = p.z.data();
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  const double* __restrict wx = p.wx.data();
+  const double* __restrict wy = p.wy.data();
+  const double* __restrict wz = p.wz.data();
+  const double* __restrict rad = p.radius.data();
+  const double* __restrict im = p.inv_mass.data();
+  const std::uint32_t* __restrict mat = p.material.data();
+  const std::int32_t* __restrict pi = pl.i.data();
+  const std::int32_t* __restrict pj = pl.j.data();
+  double* __restrict sx = pl.sx.data();
+  double* __restrict sy = pl.sy.data();
+  double* __restrict sz = pl.sz.data();
+  double* __restrict fx = pl.fx.data();
+  double* __restrict fy = pl.fy.data();
+  double* __restrict fz = pl.fz.data();
+  double* __restrict tix = pl.tix.data();
+  double* __restrict tiy = pl.tiy.data();
+  double* __restrict tiz = pl.tiz.data();
+  double* __restrict tjx = pl.tjx.data();
+  double* __restrict tjy = pl.tjy.data();
+  double* __restrict tjz = pl.tjz.data();
+  const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(pl.size());
+
+#pragma omp parallel for simd schedule(static)
+  for (std::ptrdiff_t k = 0; k < np; ++k) {
+    const std::int32_t i = pi[k], j = pj[k];
+    const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double inv_r = 1.0 / r;
+    const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
+    const double ri = rad[i], rj = rad[j];
+    const double delta = ri + rj - r;
+    const double r_star = ri * rj / (ri + rj);
+    const double ims = im[i] + im[j];
+    const double m_star = ims > 0.0 ? 1.0 / ims : 0.0;
+    const double arm_i = ri - 0.5 * delta, arm_j = rj - 0.5 * delta;
+    double wrx = 0, wry = 0, wrz = 0;
+    if constexpr (R) {
+      wrx = arm_i * wx[i] + arm_j * wx[j];
+      wry = arm_i * wy[i] + arm_j * wy[j];
+      wrz = arm_i * wz[i] + arm_j * wz[j];
+    }
+    const ContactCoef c = coef_of(mat[i], mat[j]);
+    double s0 = 0, s1 = 0, s2 = 0;
+    if constexpr (F) {
+      s0 = sx[k];
+      s1 = sy[k];
+      s2 = sz[k];
+    }
+    const ContactForce f =
+        hertz_mindlin<F, R, D>(nx, ny, nz, delta, vx[i] - vx[j], vy[i] - vy[j], vz[i] - vz[j], wrx,
+                               wry, wrz, r_star, m_star, c, dt, s0, s1, s2);
+    fx[k] = f.fx;
+    fy[k] = f.fy;
+    fz[k] = f.fz;
+    if constexpr (F) {
+      sx[k] = s0;
+      sy[k] = s1;
+      sz[k] = s2;
+    }
+    if constexpr (F && R) {
+      // torque_i = (-arm_i n) x F_t, torque_j = (arm_j n) x (-F_t)
+      const double cx = ny * f.ftz - nz * f.fty;
+      const double cy = nz * f.ftx - nx * f.ftz;
+      const double cz = nx * f.fty - ny * f.ftx;
+      tix[k] = -arm_i * cx;
+      tiy[k] = -arm_i * cy;
+      tiz[k] = -arm_i * cz;
+      tjx[k] = -arm_j * cx;
+      tjy[k] = -arm_j * cy;
+      tjz[k] = -arm_j * cz;
+    }
+  }
+}
+
+template <bool F, bool R, bool D>
+void pair_kernel_impl(Simulation& s) {
+  const std::uint32_t nmat = static_cast<std::uint32_t>(s.materials.size());
+  if (nmat == 1) {
+    const ContactCoef c = s.coef_[0];
+    pair_loop<F, R, D>(s.p_, s.pairs_, s.params.dt,
+                       [c](std::uint32_t, std::uint32_t) { return c; });
+  } else {
+    const ContactCoef* __restrict coef = s.coef_.data();
+    pair_loop<F, R, D>(s.p_, s.pairs_, s.params.dt, [coef, nmat](std::uint32_t a, std::uint32_t b) {
+      const ContactCoef* c = coef + (a * nmat + b);
+      return ContactCoef{c->kn, c->kt, c->cn, c->ct, c->mu};
+    });
+  }
+}
+
+template <bool F, bool R, bool D>
+void wall_kernel_impl(Simulation& s) {
+  const ParticleStore& p = s.p_;
+  WallContactList& wc = s.wall_contacts_;
+  const std::uint32_t nmat = static_cast<std::uint32_t>(s.materials.size());
+  const double dt = s.params.dt;
+  const std::vector<PlanarWall>& walls = s.walls;
+  const std::ptrdiff_t nc = static_cast<std::ptrdiff_t>(wc.size());
+  // One loop over the candidates of all walls; each entry writes only its own slots.
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t c = 0; c < nc; ++c) {
+    const std::int32_t i = wc.particle[c];
+    const PlanarWall& w = walls[wc.wall[c]];
+    const Vec3& n = w.normal;
+    const double ex = p.x[i] - w.point.x(), ey = p.y[i] - w.point.y(), ez = p.z[i] - w.point.z();
+    const double dist = ex * n.x() + ey * n.y() + ez * n.z();
+    double delta = p.radius[i] - dist;
+    if (w.bounded()) {
+      const double u = ex * w.u_axis.x() + ey * w.u_axis.y() + ez * w.u_axis.z();
+      const double v = ex * w.v_axis.x() + ey * w.v_axis.y() + ez * w.v_axis.z();
+      if (!(u >= w.u_min && u <= w.u_max && v >= w.v_min && v <= w.v_max)) delta = -1.0;
+    }
+    const double arm = p.radius[i] - 0.5 * delta;
+    double wrx = 0, wry = 0, wrz = 0;
+    if constexpr (R) {
+      wrx = arm * p.wx[i];
+      wry = arm * p.wy[i];
+      wrz = arm * p.wz[i];
+    }
+    const double m_star = p.inv_mass[i] > 0.0 ? 1.0 / p.inv_mass[i] : 0.0;
+    const ContactCoef cf = s.coef_[p.material[i] * nmat + w.material];
+    double s0 = wc.sx[c], s1 = wc.sy[c], s2 = wc.sz[c];
+    const ContactForce f = hertz_mindlin<F, R, D>(
+        n.x(), n.y(), n.z(), delta, p.vx[i] - w.velocity.x(), p.vy[i] - w.velocity.y(),
+        p.vz[i] - w.velocity.z(), wrx, wry, wrz, p.radius[i], m_star, cf, dt, s0, s1, s2);
+    wc.sx[c] = s0;
+    wc.sy[c] = s1;
+    wc.sz[c] = s2;
+    wc.fx[c] = f.fx;
+    wc.fy[c] = f.fy;
+    wc.fz[c] = f.fz;
+    if constexpr (F && R) {
+      wc.tx[c] = -arm * (n.y() * f.ftz - n.z() * f.fty);
+      wc.ty[c] = -arm * (n.z() * f.ftx - n.x() * f.ftz);
+      wc.tz[c] = -arm * (n.x() * f.fty - n.y() * f.ftx);
+    }
+  }
+}
+
+namespace {
+template <bool F, bool R, bool D>
+struct KernelTable {
+  static void pairs(Simulation& s) { pair_kernel_impl<F, R, D>(s); }
+  static void wall(Simulation& s) { wall_kernel_impl<F, R, D>(s); }
+};
+}  // namespace
+
+void Simulation::choose_kernel() {
+  const KernelFeatures f = features_;
+  // The scene picks one instance once (DESIGN.md "One kernel per scene").
+  const int key = (f.friction ? 4 : 0) | (f.rotation ? 2 : 0) | (f.damping ? 1 : 0);
+  switch (key) {
+#define DEM_KERNEL_CASE(K, F, R, D)              \
+  case K:                                        \
+    pair_kernel_ = &KernelTable<F, R, D>::pairs; \
+    wall_kernel_ = &KernelTable<F, R, D>::wall;  \
+    break;
+    DEM_KERNEL_CASE(0, false, false, false)
+    DEM_KERNEL_CASE(1, false, false, true)
+    DEM_KERNEL_CASE(2, false, true, false)
+    DEM_KERNEL_CASE(3, false, true, true)
+    DEM_KERNEL_CASE(4, true, false, false)
+    DEM_KERNEL_CASE(5, true, false, true)
+    DEM_KERNEL_CASE(6, true, true, false)
+    DEM_KERNEL_CASE(7, true, true, true)
+#undef DEM_KERNEL_CASE
+  }
+}
+
+void Simulation::pair_forces() {
+  pair_kernel_(*this);
+}
+
+void Simulation::wall_forces() {
+  wall_kernel_(*this);
+}
+
+void Simulation::wall_totals() {
+  // Each wall sums its own entries in order: the same totals whatever the thread count.
+  const WallContactList& wc = wall_contacts_;
+  const std::ptrdiff_t nw = static_cast<std::ptrdiff_t>(walls.size());
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t w = 0; w < nw; ++w) {
+    PlanarWall& wl = walls[w];
+    Vec3 force = Vec3::Zero(), torque = Vec3::Zero();
+    std::size_t contacts = 0;
+    for (std::int32_t c = wc.wall_begin[w]; c < wc.wall_begin[w + 1]; ++c) {
+      const Vec3 f(wc.fx[c], wc.fy[c], wc.fz[c]);
+      if (f.x() == 0.0 && f.y() == 0.0 && f.z() == 0.0) continue;
+      const std::int32_t i = wc.particle[c];
+      const Vec3 xi(p_.x[i], p_.y[i], p_.z[i]);
+      const Vec3 cp = xi - (xi - wl.point).dot(wl.normal) * wl.normal;  // on the plane
+      force -= f;
+      torque -= (cp - wl.point).cross(f);
+      ++contacts;
+    }
+    wl.force = force;
+    wl.torque = torque;
+    wl.contacts = contacts;
+  }
+}
+
+void Simulation::gather_forces() {
+  const std::ptrdiff_t nr = static_cast<std::ptrdiff_t>(p_.n_real);
+  const std::ptrdiff_t nt = static_cast<std::ptrdiff_t>(p_.total());
+  const PairList& pl = pairs_;
+  const bool torques = features_.friction && features_.rotation;
+  auto j_side = [&](std::ptrdiff_t q, double* f, double* t) {
+    for (std::int32_t m = pl.j_begin[q]; m < pl.j_begin[q + 1]; ++m) {
+      const std::int32_t k = pl.j_index[m];
+      f[0] -= pl.fx[k];
+      f[1] -= pl.fy[k];
+      f[2] -= pl.fz[k];
+      if (torques) {
+        t[0] += pl.tjx[k];
+        t[1] += pl.tjy[k];
+        t[2] += pl.tjz[k];
+      }
+    }
+  };
+  if (p_.n_ghost > 0) {
+    ScopedPhase sp(timers_, Phase::Periodic);
+    const ImageGroup& g = ghosts_->images();
+    // Ghost totals, rotated back into the owner's frame: R(-k) f.
+#pragma omp parallel for schedule(static)
+    for (std::ptrdiff_t q = nr; q < nt; ++q) {
+      double f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
+      j_side(q, f, t);
+      const Mat3& rb = g.rotation[g.inverse(p_.ghost_image[q - nr])];
+      p_.fx[q] = rb(0, 0) * f[0] + rb(0, 1) * f[1] + rb(0, 2) * f[2];
+      p_.fy[q] = rb(1, 0) * f[0] + rb(1, 1) * f[1] + rb(1, 2) * f[2];
+      p_.fz[q] = rb(2, 0) * f[0] + rb(2, 1) * f[1] + rb(2, 2) * f[2];
+      p_.tx[q] = rb(0, 0) * t[0] + rb(0, 1) * t[1] + rb(0, 2) * t[2];
+      p_.ty[q] = rb(1, 0) * t[0] + rb(1, 1) * t[1] + rb(1, 2) * t[2];
+      p_.tz[q] = rb(2, 0) * t[0] + rb(2, 1) * t[1] + rb(2, 2) * t[2];
+    }
+  }
+  ScopedPhase sp(timers_, Phase::Gather);
+  const bool has_ghosts = p_.n_ghost > 0;
+  const WallContactList& wc = wall_contacts_;
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t q = 0; q < nr; ++q) {
+    double f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
+    for (std::int32_t k = pl.i_begin[q]; k < pl.i_begin[q + 1]; ++k) {
+      f[0] += pl.fx[k];
+      f[1] += pl.fy[k];
+      f[2] += pl.fz[k];
+      if (torques) {
+        t[0] += pl.tix[k];
+        t[1] += pl.tiy[k];
+        t[2] += pl.tiz[k];
+      }
+    }
+    j_side(q, f, t);
+    if (has_ghosts) {
+      for (std::int32_t m = ghost_begin_[q]; m < ghost_begin_[q + 1]; ++m) {
+        const std::int32_t gq = ghost_list_[m];
+        f[0] += p_.fx[gq];
+        f[1] += p_.fy[gq];
+        f[2] += p_.fz[gq];
+        t[0] += p_.tx[gq];
+        t[1] += p_.ty[gq];
+        t[2] += p_.tz[gq];
+      }
+    }
+    for (std::int32_t m = wc.p_begin[q]; m < wc.p_begin[q + 1]; ++m) {
+      const std::int32_t c = wc.p_index[m];
+      f[0] += wc.fx[c];
+      f[1] += wc.fy[c];
+      f[2] += wc.fz[c];
+      t[0] += wc.tx[c];
+      t[1] += wc.ty[c];
+      t[2] += wc.tz[c];
+    }
+    p_.fx[q] = f[0];
+    p_.fy[q] = f[1];
+    p_.fz[q] = f[2];
+    p_.tx[q] = t[0];
+    p_.ty[q] = t[1];
+    p_.tz[q] = t[2];
+  }
+}
+
+void Simulation::half_kick() {
+  const std::ptrdiff_t nr = static_cast<std::ptrdiff_t>(p_.n_real);
+  const double h = 0.5 * params.dt;
+  const double gx = params.gravity.x(), gy = params.gravity.y(), gz = params.gravity.z();
+  const double ld = params.local_damping, gd = params.global_damping;
+  const bool damp = ld > 0.0 || gd > 0.0;
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t q = 0; q < nr; ++q) {
+    const double im = p_.inv_mass[q], ii = p_.inv_inertia[q];
+    double f[3] = {p_.fx[q], p_.fy[q], p_.fz[q]};
+    double t[3] = {p_.tx[q], p_.ty[q], p_.tz[q]};
+    if (damp) {
+      // Cundall's local damping opposes the velocity with a fraction of the force;
+      // global damping is a drag proportional to mass and velocity.
+      double* v[3] = {&p_.vx[q], &p_.vy[q], &p_.vz[q]};
+      double* w[3] = {&p_.wx[q], &p_.wy[q], &p_.wz[q]};
+      const double m = im > 0.0 ? 1.0 / im : 0.0;
+      const double iner = ii > 0.0 ? 1.0 / ii : 0.0;
+      for (int d = 0; d < 3; ++d) {
+        f[d] -= ld * std::abs(f[d]) * ((*v[d] > 0) - (*v[d] < 0)) + gd * m * *v[d];
+        t[d] -= ld * std::abs(t[d]) * ((*w[d] > 0) - (*w[d] < 0)) + gd * iner * *w[d];
+      }
+    }
+    if (im > 0.0) {
+      p_.vx[q] += h * (f[0] * im + gx);
+      p_.vy[q] += h * (f[1] * im + gy);
+      p_.vz[q] += h * (f[2] * im + gz);
+    }
+    p_.wx[q] += h * t[0] * ii;
+    p_.wy[q] += h * t[1] * ii;
+    p_.wz[q] += h * t[2] * ii;
+  }
+}
+
+double Simulation::kick_drift() {
+  half_kick();
+  const std::ptrdiff_t nr = static_cast<std::ptrdiff_t>(p_.n_real);
+  const double dt = params.dt;
+  double max_d2 = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : max_d2)
+  for (std::ptrdiff_t q = 0; q < nr; ++q) {
+    p_.x[q] += dt * p_.vx[q];
+    p_.y[q] += dt * p_.vy[q];
+    p_.z[q] += dt * p_.vz[q];
+    p_.rotx[q] += dt * p_.wx[q];
+    p_.roty[q] += dt * p_.wy[q];
+    p_.rotz[q] += dt * p_.wz[q];
+    const double dx = p_.x[q] - p_.x0[q], dy = p_.y[q] - p_.y0[q], dz = p_.z[q] - p_.z0[q];
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    max_d2 = d2 > max_d2 ? d2 : max_d2;
+  }
+  return max_d2;
+}
+
+}  // namespace dem

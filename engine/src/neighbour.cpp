@@ -1,0 +1,338 @@
+// Neighbour rebuild: wrap through the periodic images, reorder along a space-filling curve,
+// ghosts, cell-linked lists, the Verlet pair list, and the history merge by stable key.
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "dem/simulation.hpp"
+
+namespace dem {
+
+namespace {
+
+struct OldContact {
+  ContactKey key;
+  double sx, sy, sz;
+};
+
+struct CellGrid {
+  double lo[3], h;
+  int dim[3];
+  std::vector<std::int32_t> start;  // size ncell + 1
+  std::vector<std::int32_t> items;  // particle indices, by cell then index
+
+  int coord(double v, int d) const {
+    int c = static_cast<int>(std::floor((v - lo[d]) / h));
+    return std::clamp(c, 0, dim[d] - 1);
+  }
+  std::size_t cells() const { return std::size_t(dim[0]) * dim[1] * dim[2]; }
+};
+
+// Cells of side >= the largest interaction distance; capped so that a stray particle far
+// away cannot make the grid huge.
+CellGrid make_grid(const ParticleStore& p, double cutoff, std::size_t count) {
+  CellGrid g{};
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (std::size_t q = 0; q < count; ++q) {
+    const double c[3] = {p.x[q], p.y[q], p.z[q]};
+    for (int d = 0; d < 3; ++d) {
+      lo[d] = std::min(lo[d], c[d]);
+      hi[d] = std::max(hi[d], c[d]);
+    }
+  }
+  if (count == 0)
+    for (int d = 0; d < 3; ++d) lo[d] = hi[d] = 0.0;
+  g.h = cutoff > 0.0 ? cutoff : 1.0;
+  const double max_cells = 8.0 * double(count) + 1000.0;
+  for (;;) {
+    double total = 1.0;
+    for (int d = 0; d < 3; ++d) {
+      g.dim[d] = std::max(1, static_cast<int>(std::floor((hi[d] - lo[d]) / g.h)) + 1);
+      total *= g.dim[d];
+    }
+    if (total <= max_cells) break;
+    g.h *= 1.25;
+  }
+  for (int d = 0; d < 3; ++d) g.lo[d] = lo[d];
+  const std::size_t nc = g.cells();
+  std::vector<std::int32_t> cell_of(count);
+  g.start.assign(nc + 1, 0);
+  for (std::size_t q = 0; q < count; ++q) {
+    const std::size_t c =
+        (std::size_t(g.coord(p.z[q], 2)) * g.dim[1] + g.coord(p.y[q], 1)) * g.dim[0] +
+        g.coord(p.x[q], 0);
+    cell_of[q] = static_cast<std::int32_t>(c);
+    ++g.start[c + 1];
+  }
+  for (std::size_t c = 0; c < nc; ++c) g.start[c + 1] += g.start[c];
+  g.items.resize(count);
+  std::vector<std::int32_t> fill(g.start.begin(), g.start.end() - 1);
+  for (std::size_t q = 0; q < count; ++q) g.items[fill[cell_of[q]]++] = std::int32_t(q);
+  return g;
+}
+
+// Interleaves the low 10 bits of three integers (Morton / Z-order).
+std::uint32_t spread10(std::uint32_t v) {
+  v &= 0x3ff;
+  v = (v | (v << 16)) & 0x030000ff;
+  v = (v | (v << 8)) & 0x0300f00f;
+  v = (v | (v << 4)) & 0x030c30c3;
+  v = (v | (v << 2)) & 0x09249249;
+  return v;
+}
+
+}  // namespace
+
+bool Simulation::need_rebuild(double max_disp2) const {
+  if (rebuild_requested_) return true;
+  const double half = 0.5 * params.skin;
+  if (max_disp2 > half * half) return true;
+  double wall_moved = 0.0;
+  for (const auto& w : walls) wall_moved = std::max(wall_moved, w.moved_since_build);
+  return wall_moved > 0.0 && std::sqrt(max_disp2) + wall_moved > params.skin;
+}
+
+void Simulation::rebuild() {
+  ParticleStore& p = p_;
+  const std::size_t nr = p.n_real;
+  const double skin = params.skin;
+
+  // 1. Wrap through the periodic images.
+  std::vector<std::int32_t> moved(nr, 0);
+  if (ghosts_) ghosts_->wrap(p, moved);
+  const ImageGroup* img = ghosts_ ? &ghosts_->images() : nullptr;
+  auto rotate = [&](int k, double& a, double& b, double& c) {
+    if (!img || k == 0) return;
+    const Mat3& r = img->rotation[k];
+    const double u = r(0, 0) * a + r(0, 1) * b + r(0, 2) * c;
+    const double v = r(1, 0) * a + r(1, 1) * b + r(1, 2) * c;
+    const double w = r(2, 0) * a + r(2, 1) * b + r(2, 2) * c;
+    a = u, b = v, c = w;
+  };
+
+  // 2. The history to keep, keyed by stable ids and image (after the wrap).
+  std::vector<OldContact> old;
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    if (pairs_.sx[k] == 0.0 && pairs_.sy[k] == 0.0 && pairs_.sz[k] == 0.0) continue;
+    const std::int32_t i = pairs_.i[k], j = pairs_.j[k];
+    std::int32_t o = j, im = 0;
+    if (std::size_t(j) >= nr) {
+      o = p.ghost_owner[j - nr];
+      im = p.ghost_image[j - nr];
+    }
+    if (img) im = img->compose(im, moved[i] - moved[o]);
+    OldContact c{{p.id[i], p.id[o], im}, pairs_.sx[k], pairs_.sy[k], pairs_.sz[k]};
+    rotate(moved[i], c.sx, c.sy, c.sz);
+    old.push_back(c);
+  }
+  std::sort(old.begin(), old.end(),
+            [](const OldContact& a, const OldContact& b) { return a.key < b.key; });
+  std::vector<OldContact> old_wall;
+  {
+    const WallContactList& wc = wall_contacts_;
+    for (std::size_t c = 0; c < wc.size(); ++c) {
+      if (wc.sx[c] == 0.0 && wc.sy[c] == 0.0 && wc.sz[c] == 0.0) continue;
+      const std::int32_t i = wc.particle[c];
+      OldContact oc{{p.id[i], 0, wc.wall[c]}, wc.sx[c], wc.sy[c], wc.sz[c]};
+      rotate(moved[i], oc.sx, oc.sy, oc.sz);
+      old_wall.push_back(oc);
+    }
+    std::sort(old_wall.begin(), old_wall.end(),
+              [](const OldContact& x, const OldContact& y) { return x.key < y.key; });
+  }
+
+  double r_max = 0.0;
+  for (std::size_t q = 0; q < nr; ++q) r_max = std::max(r_max, p.radius[q]);
+  const double cutoff = 2.0 * r_max + skin;
+
+  // 3. Reorder the real particles along a Z-order curve, every reorder_every rebuilds.
+  if (params.reorder_every > 0 && counters_.rebuilds % params.reorder_every == 0 && nr > 1) {
+    CellGrid g = make_grid(p, cutoff, nr);
+    std::vector<std::pair<std::uint32_t, std::int32_t>> key(nr);
+    for (std::size_t q = 0; q < nr; ++q) {
+      const std::uint32_t cx = g.coord(p.x[q], 0), cy = g.coord(p.y[q], 1), cz = g.coord(p.z[q], 2);
+      key[q] = {spread10(cx) | (spread10(cy) << 1) | (spread10(cz) << 2), std::int32_t(q)};
+    }
+    std::sort(key.begin(), key.end());
+    std::vector<std::int32_t> perm(nr);
+    for (std::size_t q = 0; q < nr; ++q) perm[q] = key[q].second;
+    p.permute(perm);
+  }
+
+  // 4. Ghosts: rotated copies within the interaction range of the domain.
+  ghost_begin_.assign(nr + 1, 0);
+  ghost_list_.clear();
+  if (ghosts_) {
+    std::vector<std::pair<std::int32_t, std::int32_t>> list;
+    ghosts_->list_ghosts(p, cutoff, list);
+    p.resize_ghosts(list.size());
+    for (std::size_t g = 0; g < list.size(); ++g) {
+      const std::int32_t o = list[g].first;
+      const std::size_t q = nr + g;
+      p.ghost_owner[g] = o;
+      p.ghost_image[g] = list[g].second;
+      p.radius[q] = p.radius[o];
+      p.inv_mass[q] = p.inv_mass[o];
+      p.inv_inertia[q] = p.inv_inertia[o];
+      p.material[q] = p.material[o];
+      p.id[q] = p.id[o];
+      ++ghost_begin_[o + 1];
+      ghost_list_.push_back(std::int32_t(q));
+    }
+    for (std::size_t q = 0; q < nr; ++q) ghost_begin_[q + 1] += ghost_begin_[q];
+    refresh_ghosts();
+  } else {
+    p.resize_ghosts(0);
+  }
+  const std::size_t nt = p.total();
+
+  // 5. Cell-linked lists over real particles and ghosts; pairs found from the real side.
+  CellGrid g = make_grid(p, cutoff, nt);
+  auto accept = [&](std::int32_t i, std::int32_t j) {
+    if (std::size_t(j) < nr) return p.id[i] < p.id[j];
+    const std::int32_t o = p.ghost_owner[j - nr];
+    if (o == i) return img->canonical_self(p.ghost_image[j - nr]);
+    return p.id[i] < p.id[o];
+  };
+  auto for_each_neighbour = [&](std::int32_t i, auto&& fn) {
+    const int cx = g.coord(p.x[i], 0), cy = g.coord(p.y[i], 1), cz = g.coord(p.z[i], 2);
+    for (int az = std::max(0, cz - 1); az <= std::min(g.dim[2] - 1, cz + 1); ++az)
+      for (int ay = std::max(0, cy - 1); ay <= std::min(g.dim[1] - 1, cy + 1); ++ay)
+        for (int ax = std::max(0, cx - 1); ax <= std::min(g.dim[0] - 1, cx + 1); ++ax) {
+          const std::size_t c = (std::size_t(az) * g.dim[1] + ay) * g.dim[0] + ax;
+          for (std::int32_t m = g.start[c]; m < g.start[c + 1]; ++m) {
+            const std::int32_t j = g.items[m];
+            if (j == i || !accept(i, j)) continue;
+            const double dx = p.x[i] - p.x[j], dy = p.y[i] - p.y[j], dz = p.z[i] - p.z[j];
+            const double rc = p.radius[i] + p.radius[j] + skin;
+            if (dx * dx + dy * dy + dz * dz < rc * rc) fn(j);
+          }
+        }
+  };
+  pairs_.i_begin.assign(nr + 1, 0);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(nr); ++i) {
+    std::int32_t count = 0;
+    for_each_neighbour(std::int32_t(i), [&](std::int32_t) { ++count; });
+    pairs_.i_begin[i + 1] = count;
+  }
+  for (std::size_t q = 0; q < nr; ++q) pairs_.i_begin[q + 1] += pairs_.i_begin[q];
+  const std::size_t np = pairs_.i_begin[nr];
+  pairs_.resize(np);
+#pragma omp parallel for schedule(dynamic, 256)
+  for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(nr); ++i) {
+    std::int32_t at = pairs_.i_begin[i];
+    for_each_neighbour(std::int32_t(i), [&](std::int32_t j) {
+      pairs_.i[at] = std::int32_t(i);
+      pairs_.j[at++] = j;
+    });
+    std::sort(pairs_.j.begin() + pairs_.i_begin[i], pairs_.j.begin() + pairs_.i_begin[i + 1]);
+  }
+
+  // 6. History merge by key: one sorted table, a binary search per new pair.
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t k = 0; k < std::ptrdiff_t(np); ++k) {
+    const std::int32_t i = pairs_.i[k], j = pairs_.j[k];
+    ContactKey key{p.id[i], p.id[j], 0};
+    if (std::size_t(j) >= nr) key.image = p.ghost_image[j - nr];
+    auto it = std::lower_bound(old.begin(), old.end(), key,
+                               [](const OldContact& a, const ContactKey& b) { return a.key < b; });
+    const bool hit = it != old.end() && it->key == key;
+    pairs_.sx[k] = hit ? it->sx : 0.0;
+    pairs_.sy[k] = hit ? it->sy : 0.0;
+    pairs_.sz[k] = hit ? it->sz : 0.0;
+  }
+
+  // 7. The j-side index for the gather, in pair order.
+  pairs_.j_begin.assign(nt + 1, 0);
+  for (std::size_t k = 0; k < np; ++k) ++pairs_.j_begin[pairs_.j[k] + 1];
+  for (std::size_t q = 0; q < nt; ++q) pairs_.j_begin[q + 1] += pairs_.j_begin[q];
+  pairs_.j_index.resize(np);
+  {
+    std::vector<std::int32_t> fill(pairs_.j_begin.begin(), pairs_.j_begin.end() - 1);
+    for (std::size_t k = 0; k < np; ++k) pairs_.j_index[fill[pairs_.j[k]]++] = std::int32_t(k);
+  }
+
+  // 8. Wall candidates (grouped by wall) and their history, keyed by (id, wall).
+  {
+    WallContactList& wc = wall_contacts_;
+    std::vector<std::int32_t> cand_p, cand_w;
+    wc.wall_begin.assign(walls.size() + 1, 0);
+    for (std::size_t w = 0; w < walls.size(); ++w) {
+      PlanarWall& wl = walls[w];
+      const bool bounded = wl.bounded();
+      for (std::size_t q = 0; q < nr; ++q) {
+        const Vec3 e = Vec3(p.x[q], p.y[q], p.z[q]) - wl.point;
+        const double dist = e.dot(wl.normal);
+        if (std::abs(dist) >= p.radius[q] + skin) continue;
+        if (bounded) {
+          const double u = e.dot(wl.u_axis), v = e.dot(wl.v_axis);
+          if (u < wl.u_min - skin || u > wl.u_max + skin || v < wl.v_min - skin ||
+              v > wl.v_max + skin)
+            continue;
+        }
+        cand_p.push_back(std::int32_t(q));
+        cand_w.push_back(std::int32_t(w));
+      }
+      wc.wall_begin[w + 1] = std::int32_t(cand_p.size());
+      wl.moved_since_build = 0.0;
+    }
+    const std::size_t nc = cand_p.size();
+    wc.resize(nc);
+    for (std::size_t c = 0; c < nc; ++c) {
+      wc.particle[c] = cand_p[c];
+      wc.wall[c] = cand_w[c];
+      const ContactKey key{p.id[cand_p[c]], 0, cand_w[c]};
+      auto it =
+          std::lower_bound(old_wall.begin(), old_wall.end(), key,
+                           [](const OldContact& x, const ContactKey& y) { return x.key < y; });
+      if (it != old_wall.end() && it->key == key) {
+        wc.sx[c] = it->sx;
+        wc.sy[c] = it->sy;
+        wc.sz[c] = it->sz;
+      }
+    }
+    // Per-particle index, in wall order, for the gather.
+    wc.p_begin.assign(nr + 1, 0);
+    for (std::size_t c = 0; c < nc; ++c) ++wc.p_begin[cand_p[c] + 1];
+    for (std::size_t q = 0; q < nr; ++q) wc.p_begin[q + 1] += wc.p_begin[q];
+    wc.p_index.resize(nc);
+    std::vector<std::int32_t> fill(wc.p_begin.begin(), wc.p_begin.end() - 1);
+    for (std::size_t c = 0; c < nc; ++c) wc.p_index[fill[cand_p[c]]++] = std::int32_t(c);
+  }
+
+  // 9. Reference positions for the skin check.
+  for (std::size_t q = 0; q < nr; ++q) {
+    p.x0[q] = p.x[q];
+    p.y0[q] = p.y[q];
+    p.z0[q] = p.z[q];
+  }
+  max_disp2_ = 0.0;
+  rebuild_requested_ = false;
+  ++counters_.rebuilds;
+  counters_.last_rebuild_step = counters_.step;
+}
+
+void Simulation::refresh_ghosts() {
+  if (p_.n_ghost == 0) return;
+  const ImageGroup& g = ghosts_->images();
+  const std::size_t nr = p_.n_real;
+  auto rot = [](const Mat3& r, double a, double b, double c, double& u, double& v, double& w) {
+    u = r(0, 0) * a + r(0, 1) * b + r(0, 2) * c;
+    v = r(1, 0) * a + r(1, 1) * b + r(1, 2) * c;
+    w = r(2, 0) * a + r(2, 1) * b + r(2, 2) * c;
+  };
+#pragma omp parallel for schedule(static)
+  for (std::ptrdiff_t gq = 0; gq < std::ptrdiff_t(p_.n_ghost); ++gq) {
+    const std::size_t q = nr + gq;
+    const std::int32_t o = p_.ghost_owner[gq];
+    const Mat3& r = g.rotation[p_.ghost_image[gq]];
+    rot(r, p_.x[o], p_.y[o], p_.z[o], p_.x[q], p_.y[q], p_.z[q]);
+    rot(r, p_.vx[o], p_.vy[o], p_.vz[o], p_.vx[q], p_.vy[q], p_.vz[q]);
+    rot(r, p_.wx[o], p_.wy[o], p_.wz[o], p_.wx[q], p_.wy[q], p_.wz[q]);
+  }
+}
+
+}  // namespace dem

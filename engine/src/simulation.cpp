@@ -1,0 +1,273 @@
+#include "dem/simulation.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace dem {
+
+void PairList::resize(std::size_t n) {
+  for (auto* a : {&i, &j}) a->resize(n);
+  for (auto* a : {&sx, &sy, &sz, &fx, &fy, &fz, &tix, &tiy, &tiz, &tjx, &tjy, &tjz})
+    a->assign(n, 0.0);
+}
+
+void WallContactList::resize(std::size_t n) {
+  for (auto* a : {&particle, &wall}) a->resize(n);
+  for (auto* a : {&sx, &sy, &sz, &fx, &fy, &fz, &tx, &ty, &tz}) a->assign(n, 0.0);
+}
+
+Simulation::Simulation() = default;
+Simulation::~Simulation() = default;
+
+std::size_t Simulation::add_particle(std::uint64_t id, const Vec3& pos, double radius,
+                                     std::uint32_t material, const Vec3& vel, const Vec3& spin) {
+  if (initialised_) throw std::logic_error("add_particle after initialise()");
+  const std::size_t q = p_.n_real;
+  p_.resize_real(q + 1);
+  p_.x[q] = pos.x(), p_.y[q] = pos.y(), p_.z[q] = pos.z();
+  p_.vx[q] = vel.x(), p_.vy[q] = vel.y(), p_.vz[q] = vel.z();
+  p_.wx[q] = spin.x(), p_.wy[q] = spin.y(), p_.wz[q] = spin.z();
+  p_.fx[q] = p_.fy[q] = p_.fz[q] = p_.tx[q] = p_.ty[q] = p_.tz[q] = 0.0;
+  p_.rotx[q] = p_.roty[q] = p_.rotz[q] = 0.0;
+  p_.x0[q] = pos.x(), p_.y0[q] = pos.y(), p_.z0[q] = pos.z();
+  p_.radius[q] = radius;
+  p_.material[q] = material;
+  p_.id[q] = id;
+  p_.inv_mass[q] = p_.inv_inertia[q] = 0.0;
+  return q;
+}
+
+void Simulation::set_ghost_source(std::unique_ptr<GhostSource> src) {
+  ghosts_ = std::move(src);
+}
+void Simulation::add_force_contributor(std::shared_ptr<ForceContributor> c) {
+  contributors_.push_back(std::move(c));
+}
+void Simulation::add_step_hook(std::shared_ptr<StepHook> h) {
+  hooks_.push_back(std::move(h));
+}
+
+void Simulation::force_features(const KernelFeatures& f) {
+  features_ = f;
+  features_forced_ = true;
+  if (initialised_) choose_kernel();
+}
+
+void Simulation::compute_masses() {
+  for (std::size_t q = 0; q < p_.n_real; ++q) {
+    const Material& m = materials[p_.material[q]];
+    const double r = p_.radius[q];
+    const double mass = m.scaled_density() * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+    p_.inv_mass[q] = mass > 0.0 ? 1.0 / mass : 0.0;
+    p_.inv_inertia[q] = mass > 0.0 ? 1.0 / (0.4 * mass * r * r) : 0.0;
+  }
+}
+
+void Simulation::initialise() {
+  if (initialised_) return;
+  if (!(params.dt > 0.0)) throw std::invalid_argument("time step must be positive");
+  if (!(params.skin >= 0.0)) throw std::invalid_argument("skin must be >= 0");
+  materials.finalize();
+  for (std::size_t q = 0; q < p_.n_real; ++q)
+    if (p_.material[q] >= materials.size())
+      throw std::invalid_argument("particle with an unknown material index");
+  for (auto& w : walls) {
+    w.normalise();
+    if (w.material >= materials.size())
+      throw std::invalid_argument("wall '" + w.name + "' has an unknown material");
+  }
+  compute_masses();
+  coef_.resize(materials.pairs().size());
+  for (std::size_t k = 0; k < coef_.size(); ++k) {
+    const PairCoefficients& c = materials.pairs()[k];
+    coef_[k] = ContactCoef{c.kn, c.kt, c.cn, c.ct, c.friction};
+  }
+  if (!features_forced_) {
+    features_.friction = materials.any_friction();
+    features_.damping = materials.any_damping();
+    // Without friction no torque arises, so spins cannot change: skip rotation.
+    features_.rotation = features_.friction;
+  }
+  choose_kernel();
+  rebuild();
+  compute_forces();
+  initialised_ = true;
+}
+
+double Simulation::rayleigh_time_step() const {
+  double dt = INFINITY;
+  for (std::size_t q = 0; q < p_.n_real; ++q) {
+    const Material& m = materials[p_.material[q]];
+    if (m.rigid() || !(m.shear_modulus > 0.0)) continue;
+    const double t = std::numbers::pi * p_.radius[q] *
+                     std::sqrt(m.scaled_density() / m.shear_modulus) /
+                     (0.1631 * m.poisson_ratio + 0.8766);
+    dt = std::min(dt, t);
+  }
+  return dt;
+}
+
+double Simulation::hertz_contact_duration(double v) const {
+  if (p_.n_real == 0 || !(v > 0.0)) return INFINITY;
+  std::size_t qmin = 0;
+  for (std::size_t q = 1; q < p_.n_real; ++q)
+    if (p_.radius[q] < p_.radius[qmin]) qmin = q;
+  MaterialTable t = materials;
+  t.finalize();
+  const Material& m = materials[p_.material[qmin]];
+  const double e_star = t.pair(p_.material[qmin], p_.material[qmin]).e_star;
+  const double r = p_.radius[qmin];
+  const double mass = m.scaled_density() * 4.0 / 3.0 * std::numbers::pi * r * r * r;
+  const double m_star = 0.5 * mass, r_star = 0.5 * r;
+  return 2.87 * std::pow(m_star * m_star / (r_star * e_star * e_star * v), 0.2);
+}
+
+void Simulation::compute_forces() {
+  {
+    ScopedPhase sp(timers_, Phase::Contact);
+    pair_forces();
+  }
+  if (!walls.empty()) {
+    ScopedPhase sp(timers_, Phase::Walls);
+    wall_forces();
+    wall_totals();
+  }
+  gather_forces();  // times itself (gather, and the periodic force return)
+  for (auto& c : contributors_) {
+    ScopedPhase sp(timers_, c->phase());
+    c->add_forces(*this);
+  }
+}
+
+void Simulation::step() {
+  if (!initialised_) initialise();
+  double max_d2;
+  {
+    ScopedPhase sp(timers_, Phase::Integrate);
+    max_d2 = kick_drift();
+  }
+  for (auto& w : walls) {
+    w.point += params.dt * w.velocity;
+    w.moved_since_build += params.dt * w.velocity.norm();
+  }
+  max_disp2_ = max_d2;
+  if (need_rebuild(max_d2)) {
+    ScopedPhase sp(timers_, Phase::Neighbour);
+    rebuild();
+  } else if (p_.n_ghost > 0) {
+    ScopedPhase sp(timers_, Phase::Periodic);
+    refresh_ghosts();
+  }
+  compute_forces();
+  {
+    ScopedPhase sp(timers_, Phase::Integrate);
+    half_kick();
+  }
+  ++counters_.step;
+  counters_.time += params.dt;
+  if (!hooks_.empty()) {
+    ScopedPhase sp(timers_, Phase::Control);
+    for (auto& h : hooks_) h->after_step(*this);
+  }
+}
+
+void Simulation::run(std::uint64_t steps) {
+  for (std::uint64_t s = 0; s < steps; ++s) step();
+}
+
+double Simulation::kinetic_energy_translational() const {
+  double e = 0.0;
+  for (std::size_t q = 0; q < p_.n_real; ++q) {
+    if (p_.inv_mass[q] <= 0.0) continue;
+    e += 0.5 / p_.inv_mass[q] * (p_.vx[q] * p_.vx[q] + p_.vy[q] * p_.vy[q] + p_.vz[q] * p_.vz[q]);
+  }
+  return e;
+}
+
+double Simulation::kinetic_energy_rotational() const {
+  double e = 0.0;
+  for (std::size_t q = 0; q < p_.n_real; ++q) {
+    if (p_.inv_inertia[q] <= 0.0) continue;
+    e +=
+        0.5 / p_.inv_inertia[q] * (p_.wx[q] * p_.wx[q] + p_.wy[q] * p_.wy[q] + p_.wz[q] * p_.wz[q]);
+  }
+  return e;
+}
+
+double Simulation::elastic_energy() const {
+  const std::uint32_t nm = static_cast<std::uint32_t>(materials.size());
+  double e = 0.0;
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    const std::int32_t i = pairs_.i[k], j = pairs_.j[k];
+    const double dx = p_.x[i] - p_.x[j], dy = p_.y[i] - p_.y[j], dz = p_.z[i] - p_.z[j];
+    const double ri = p_.radius[i], rj = p_.radius[j];
+    const double delta = ri + rj - std::sqrt(dx * dx + dy * dy + dz * dz);
+    e += contact_elastic_energy(delta, ri * rj / (ri + rj),
+                                coef_[p_.material[i] * nm + p_.material[j]], pairs_.sx[k],
+                                pairs_.sy[k], pairs_.sz[k]);
+  }
+  const WallContactList& wc = wall_contacts_;
+  for (std::size_t c = 0; c < wc.size(); ++c) {
+    if (wc.fx[c] == 0.0 && wc.fy[c] == 0.0 && wc.fz[c] == 0.0) continue;
+    const std::int32_t i = wc.particle[c];
+    const PlanarWall& w = walls[wc.wall[c]];
+    const double dist = (Vec3(p_.x[i], p_.y[i], p_.z[i]) - w.point).dot(w.normal);
+    e += contact_elastic_energy(p_.radius[i] - dist, p_.radius[i],
+                                coef_[p_.material[i] * nm + w.material], wc.sx[c], wc.sy[c],
+                                wc.sz[c]);
+  }
+  return e;
+}
+
+std::size_t Simulation::contact_count() const {
+  std::size_t n = 0;
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    const std::int32_t i = pairs_.i[k], j = pairs_.j[k];
+    const double dx = p_.x[i] - p_.x[j], dy = p_.y[i] - p_.y[j], dz = p_.z[i] - p_.z[j];
+    const double rs = p_.radius[i] + p_.radius[j];
+    if (dx * dx + dy * dy + dz * dz < rs * rs) ++n;
+  }
+  return n;
+}
+
+Mat3 Simulation::contact_virial() const {
+  Mat3 s = Mat3::Zero();
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    const std::int32_t i = pairs_.i[k], j = pairs_.j[k];
+    const Vec3 l(p_.x[i] - p_.x[j], p_.y[i] - p_.y[j], p_.z[i] - p_.z[j]);
+    const double rs = p_.radius[i] + p_.radius[j];
+    if (l.squaredNorm() >= rs * rs) continue;
+    s += Vec3(pairs_.fx[k], pairs_.fy[k], pairs_.fz[k]) * l.transpose();
+  }
+  return s;
+}
+
+double Simulation::wall_enclosed_volume() const {
+  // Six walls whose normals are +-x, +-y, +-z: the box between them.
+  double lo[3] = {NAN, NAN, NAN}, hi[3] = {NAN, NAN, NAN};
+  int found = 0;
+  for (const auto& w : walls) {
+    for (int d = 0; d < 3; ++d) {
+      Vec3 e = Vec3::Zero();
+      e[d] = 1.0;
+      if (w.normal.isApprox(e, 1e-12) && std::isnan(lo[d])) lo[d] = w.point[d], ++found;
+      if (w.normal.isApprox(-e, 1e-12) && std::isnan(hi[d])) hi[d] = w.point[d], ++found;
+    }
+  }
+  if (found != 6) return 0.0;
+  double v = 1.0;
+  for (int d = 0; d < 3; ++d) v *= std::max(0.0, hi[d] - lo[d]);
+  return v;
+}
+
+std::size_t Simulation::index_of_id(std::uint64_t id) const {
+  for (std::size_t q = 0; q < p_.n_real; ++q)
+    if (p_.id[q] == id) return q;
+  throw std::out_of_range("no particle with id " + std::to_string(id));
+}
+
+}  // namespace dem

@@ -1,0 +1,43 @@
+// The outputs of a run, each at its own interval and only those the scene names:
+// timeseries.csv, dump.bin (docs/dump-format.md) and summary.json at the end.
+#pragma once
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "dem/dump.hpp"
+#include "dem/scene/scene.hpp"
+
+namespace dem::scene {
+
+/// Fills a dump frame from the simulation's current state.
+void fill_frame(const Simulation& sim, dump::Frame& f);
+
+/// Mean stress p = tr(sum f (x) l)/(3V) over the walls' box, compression positive; 0 if the
+/// walls enclose no box.
+double mean_stress(const Simulation& sim);
+double contacts_per_particle(const Simulation& sim);
+
+/// Creates the output folder: refuses an existing non-empty one unless overwrite.
+void prepare_output_dir(const std::string& dir, bool overwrite);
+
+class Outputs {
+ public:
+  Outputs(const Scene& scene, std::string dir);
+  ~Outputs();
+  /// Writes what is due at the simulation's current step (and step 0 at the start).
+  void maybe_write(const Simulation& sim);
+  void write_timeseries_row(const Simulation& sim);
+  void write_frame(const Simulation& sim);
+  void close();
+  const std::string& dir() const { return dir_; }
+
+ private:
+  const OutputConfig cfg_;
+  std::string dir_;
+  std::FILE* ts_ = nullptr;
+  std::unique_ptr<dump::Writer> dump_;
+  dump::Frame frame_;
+};
+
+}  // namespace dem::scene

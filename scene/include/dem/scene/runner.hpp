@@ -1,0 +1,31 @@
+// Runs a scene: the step loop with its outputs, progress with an ETA, the timing
+// breakdown at the end, and summary.json.
+#pragma once
+#include <cstdio>
+#include <string>
+
+#include "dem/scene/scene.hpp"
+
+namespace dem::scene {
+
+struct RunOptions {
+  std::string out_dir;  // empty: no files at all (benchmarks)
+  int threads = 0;      // 0: OpenMP's default
+  bool overwrite = false;
+  bool quiet = false;  // no progress and no breakdown on the terminal
+  std::FILE* log = stdout;
+};
+
+struct RunResult {
+  double wall_seconds = 0.0;  // the step loop, as the peers' "Loop time"
+  double particle_steps_per_second = 0.0;
+  double contacts_per_particle = 0.0;
+  double mean_stress_pa = 0.0;
+};
+
+RunResult run_scene(Scene& scene, const RunOptions& opt);
+
+/// Writes summary.json for a finished run.
+void write_summary(const std::string& path, const Scene& scene, const RunResult& r, int threads);
+
+}  // namespace dem::scene

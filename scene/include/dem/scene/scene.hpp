@@ -1,0 +1,31 @@
+// A scene: the simulation assembled from a TOML scene file (docs/scene-format.md), with
+// only the parts the file names, and the outputs it asks for.
+#pragma once
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "dem/simulation.hpp"
+
+namespace dem::scene {
+
+struct OutputConfig {
+  std::uint64_t timeseries_interval = 0;  // steps between time-series rows; 0: none
+  std::uint64_t dump_interval = 0;        // steps between dump frames; 0: none
+  double progress_seconds = 5.0;          // seconds between progress lines off a terminal
+};
+
+struct Scene {
+  std::string file;  // the scene file
+  std::string name;
+  std::string description;
+  Simulation sim;
+  std::uint64_t steps = 0;
+  OutputConfig output;
+  double dt_rayleigh_fraction = 0.0;  // > 0 when the step was given as a fraction
+};
+
+/// Loads and assembles a scene; throws InputError naming file, key and line.
+std::unique_ptr<Scene> load_scene(const std::string& path);
+
+}  // namespace dem::scene

@@ -1,0 +1,145 @@
+#include "dem/scene/outputs.hpp"
+
+#include <cmath>
+#include <filesystem>
+
+#include "dem/scene/toml_reader.hpp"
+
+namespace dem::scene {
+
+namespace fs = std::filesystem;
+
+void fill_frame(const Simulation& sim, dump::Frame& f) {
+  const ParticleStore& p = sim.particles();
+  const std::size_t nr = p.n_real;
+  f.clear();
+  f.step = sim.counters().step;
+  f.time = sim.counters().time;
+  const GhostSource* gs = sim.ghost_source();
+  f.wedge_angle = gs && gs->images().n > 1 ? 2.0 * M_PI / gs->images().n : 0.0;
+  for (std::size_t q = 0; q < nr; ++q) {
+    f.id.push_back(p.id[q]);
+    f.material.push_back(p.material[q]);
+    f.x.push_back(p.x[q]), f.y.push_back(p.y[q]), f.z.push_back(p.z[q]);
+    f.radius.push_back(p.radius[q]);
+    f.vx.push_back(p.vx[q]), f.vy.push_back(p.vy[q]), f.vz.push_back(p.vz[q]);
+    f.wx.push_back(p.wx[q]), f.wy.push_back(p.wy[q]), f.wz.push_back(p.wz[q]);
+    f.rotx.push_back(p.rotx[q]), f.roty.push_back(p.roty[q]), f.rotz.push_back(p.rotz[q]);
+  }
+  const PairList& pl = sim.pairs();
+  for (std::size_t k = 0; k < pl.size(); ++k) {
+    const std::int32_t i = pl.i[k], j = pl.j[k];
+    const Vec3 l(p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]);
+    const double r = l.norm(), delta = p.radius[i] + p.radius[j] - r;
+    if (!(delta > 0.0)) continue;
+    const Vec3 n = l / r;
+    const Vec3 force(pl.fx[k], pl.fy[k], pl.fz[k]);
+    const Vec3 fn = force.dot(n) * n, ft = force - fn;
+    const Vec3 cp = Vec3(p.x[i], p.y[i], p.z[i]) - (p.radius[i] - 0.5 * delta) * n;
+    f.c_id1.push_back(p.id[i]);
+    f.c_id2.push_back(p.id[j]);
+    f.c_image.push_back(std::size_t(j) >= nr ? p.ghost_image[j - nr] : 0);
+    f.c_overlap.push_back(delta);
+    f.c_fnx.push_back(fn.x()), f.c_fny.push_back(fn.y()), f.c_fnz.push_back(fn.z());
+    f.c_ftx.push_back(ft.x()), f.c_fty.push_back(ft.y()), f.c_ftz.push_back(ft.z());
+    f.c_bx.push_back(l.x()), f.c_by.push_back(l.y()), f.c_bz.push_back(l.z());
+    f.c_px.push_back(cp.x()), f.c_py.push_back(cp.y()), f.c_pz.push_back(cp.z());
+  }
+  for (const auto& w : sim.walls) {
+    f.wall_name.push_back(w.name);
+    f.wall_px.push_back(w.point.x()), f.wall_py.push_back(w.point.y());
+    f.wall_pz.push_back(w.point.z());
+    f.wall_nx.push_back(w.normal.x()), f.wall_ny.push_back(w.normal.y());
+    f.wall_nz.push_back(w.normal.z());
+    f.wall_fx.push_back(w.force.x()), f.wall_fy.push_back(w.force.y());
+    f.wall_fz.push_back(w.force.z());
+    f.wall_tx.push_back(w.torque.x()), f.wall_ty.push_back(w.torque.y());
+    f.wall_tz.push_back(w.torque.z());
+  }
+}
+
+double mean_stress(const Simulation& sim) {
+  const double v = sim.wall_enclosed_volume();
+  if (!(v > 0.0)) return 0.0;
+  return sim.contact_virial().trace() / (3.0 * v);
+}
+
+double contacts_per_particle(const Simulation& sim) {
+  const std::size_t n = sim.particles().size();
+  return n ? 2.0 * double(sim.contact_count()) / double(n) : 0.0;
+}
+
+void prepare_output_dir(const std::string& dir, bool overwrite) {
+  std::error_code ec;
+  if (fs::exists(dir, ec)) {
+    if (!fs::is_directory(dir, ec)) throw InputError(dir + ": exists and is not a folder");
+    if (!fs::is_empty(dir, ec) && !overwrite)
+      throw InputError(dir +
+                       ": output folder exists and is not empty; choose another --out "
+                       "or pass --overwrite");
+    if (overwrite)
+      for (const char* f : {"timeseries.csv", "dump.bin", "summary.json"})
+        fs::remove(fs::path(dir) / f, ec);
+  }
+  fs::create_directories(dir, ec);
+  if (ec) throw InputError(dir + ": cannot create output folder: " + ec.message());
+}
+
+Outputs::Outputs(const Scene& scene, std::string dir) : cfg_(scene.output), dir_(std::move(dir)) {
+  const Simulation& sim = scene.sim;
+  if (cfg_.timeseries_interval > 0) {
+    const std::string path = (fs::path(dir_) / "timeseries.csv").string();
+    ts_ = std::fopen(path.c_str(), "w");
+    if (!ts_) throw InputError(path + ": cannot create");
+    std::fprintf(ts_,
+                 "step,time_s,kinetic_translational_J,kinetic_rotational_J,elastic_J,contacts");
+    for (const auto& w : sim.walls)
+      std::fprintf(ts_, ",%s_fx_N,%s_fy_N,%s_fz_N", w.name.c_str(), w.name.c_str(), w.name.c_str());
+    std::fprintf(ts_, "\n");
+  }
+  if (cfg_.dump_interval > 0) {
+    dump_ = std::make_unique<dump::Writer>();
+    dump_->open((fs::path(dir_) / "dump.bin").string());
+  }
+}
+
+Outputs::~Outputs() {
+  // A destructor must not throw: an error here was already reported by close() on the
+  // normal path; on an unwinding path the original error is the one to report.
+  try {
+    close();
+  } catch (...) {
+  }
+}
+
+void Outputs::write_timeseries_row(const Simulation& sim) {
+  if (!ts_) return;
+  std::fprintf(ts_, "%llu,%.10e,%.10e,%.10e,%.10e,%zu",
+               static_cast<unsigned long long>(sim.counters().step), sim.counters().time,
+               sim.kinetic_energy_translational(), sim.kinetic_energy_rotational(),
+               sim.elastic_energy(), sim.contact_count());
+  for (const auto& w : sim.walls)
+    std::fprintf(ts_, ",%.10e,%.10e,%.10e", w.force.x(), w.force.y(), w.force.z());
+  std::fprintf(ts_, "\n");
+  std::fflush(ts_);
+}
+
+void Outputs::write_frame(const Simulation& sim) {
+  if (!dump_) return;
+  fill_frame(sim, frame_);
+  dump_->write(frame_);
+}
+
+void Outputs::maybe_write(const Simulation& sim) {
+  const std::uint64_t s = sim.counters().step;
+  if (cfg_.timeseries_interval > 0 && s % cfg_.timeseries_interval == 0) write_timeseries_row(sim);
+  if (cfg_.dump_interval > 0 && s % cfg_.dump_interval == 0) write_frame(sim);
+}
+
+void Outputs::close() {
+  if (ts_) std::fclose(ts_);
+  ts_ = nullptr;
+  if (dump_) dump_->close();
+}
+
+}  // namespace dem::scene

@@ -1,0 +1,201 @@
+#include "dem/scene/runner.hpp"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include "dem/scene/outputs.hpp"
+#include "dem/scene/toml_reader.hpp"
+
+namespace dem::scene {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string format_duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "--:--";
+  const long t = long(s + 0.5);
+  char buf[32];
+  if (t >= 3600)
+    std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+  else
+    std::snprintf(buf, sizeof buf, "%ld:%02ld", t / 60, t % 60);
+  return buf;
+}
+
+class Progress {
+ public:
+  Progress(std::FILE* out, std::uint64_t total, double interval, bool quiet)
+      : out_(out), total_(total), interval_(interval), quiet_(quiet) {
+    tty_ = out && isatty(fileno(out));
+    if (tty_) interval_ = 0.5;
+    start_ = last_ = clock::now();
+  }
+  void update(std::uint64_t done, std::size_t n) {
+    if (quiet_ || !out_) return;
+    const auto now = clock::now();
+    if (std::chrono::duration<double>(now - last_).count() < interval_ && done < total_) return;
+    last_ = now;
+    const double el = std::chrono::duration<double>(now - start_).count();
+    const double frac = total_ ? double(done) / double(total_) : 1.0;
+    const double eta = done ? el * (double(total_ - done) / double(done)) : NAN;
+    const double rate = el > 0 ? double(done) * double(n) / el : 0.0;
+    std::fprintf(out_, "%sstep %llu/%llu (%5.1f%%)  elapsed %s  ETA %s  %.3g particle-steps/s%s",
+                 tty_ ? "\r" : "", (unsigned long long)done, (unsigned long long)total_,
+                 100.0 * frac, format_duration(el).c_str(), format_duration(eta).c_str(), rate,
+                 tty_ ? "   " : "\n");
+    std::fflush(out_);
+  }
+  void finish() {
+    if (tty_ && !quiet_) std::fprintf(out_, "\n");
+  }
+
+ private:
+  using clock = std::chrono::steady_clock;
+  std::FILE* out_;
+  std::uint64_t total_;
+  double interval_;
+  bool quiet_, tty_ = false;
+  clock::time_point start_, last_;
+};
+
+std::string json_escape(const std::string& s) {
+  std::string o;
+  for (char c : s) {
+    if (c == '"' || c == '\\') o += '\\';
+    if (static_cast<unsigned char>(c) < 0x20) continue;
+    o += c;
+  }
+  return o;
+}
+
+}  // namespace
+
+void write_summary(const std::string& path, const Scene& scene, const RunResult& r, int threads) {
+  const Simulation& sim = scene.sim;
+  const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
+  if (!f) throw InputError(path + ": cannot write");
+  std::fprintf(f, "{\n  \"scene\": \"%s\",\n", json_escape(scene.name).c_str());
+  std::fprintf(f, "  \"steps\": %llu,\n", (unsigned long long)sim.counters().step);
+  std::fprintf(f, "  \"time_s\": %.10e,\n", sim.counters().time);
+  std::fprintf(f, "  \"dt_s\": %.10e,\n", sim.params.dt);
+  std::fprintf(f, "  \"particles\": %zu,\n", sim.particles().size());
+  std::fprintf(f, "  \"threads\": %d,\n", threads);
+  std::fprintf(f, "  \"wall_seconds\": %.6f,\n", r.wall_seconds);
+  std::fprintf(f, "  \"particle_steps_per_second\": %.6e,\n", r.particle_steps_per_second);
+  std::fprintf(f, "  \"neighbour_rebuilds\": %llu,\n", (unsigned long long)sim.counters().rebuilds);
+  std::fprintf(f, "  \"contacts_per_particle\": %.6f,\n", r.contacts_per_particle);
+  std::fprintf(f, "  \"mean_stress_pa\": %.6e,\n", r.mean_stress_pa);
+  const KernelFeatures k = sim.features();
+  std::fprintf(f, "  \"kernel\": {\"friction\": %s, \"rotation\": %s, \"damping\": %s},\n",
+               k.friction ? "true" : "false", k.rotation ? "true" : "false",
+               k.damping ? "true" : "false");
+  std::fprintf(f, "  \"walls\": {");
+  for (std::size_t w = 0; w < sim.walls.size(); ++w) {
+    const auto& wl = sim.walls[w];
+    std::fprintf(
+        f,
+        "%s\n    \"%s\": {\"force_N\": [%.10e, %.10e, %.10e], \"point_m\": [%.10e, %.10e, %.10e]}",
+        w ? "," : "", json_escape(wl.name).c_str(), wl.force.x(), wl.force.y(), wl.force.z(),
+        wl.point.x(), wl.point.y(), wl.point.z());
+  }
+  std::fprintf(f, "%s},\n  \"timing\": {", sim.walls.empty() ? "" : "\n  ");
+  for (int ph = 0; ph < int(Phase::Count); ++ph)
+    std::fprintf(f, "%s\n    \"%s\": %.6f", ph ? "," : "",
+                 std::string(phase_name(Phase(ph))).c_str(), sim.timers().get(Phase(ph)));
+  std::fprintf(f, "\n  }\n}\n");
+  if (std::fclose(f) != 0) throw InputError(tmp + ": error writing");
+  fs::rename(tmp, path);
+}
+
+RunResult run_scene(Scene& scene, const RunOptions& opt) {
+  Simulation& sim = scene.sim;
+  if (opt.threads > 0) omp_set_num_threads(opt.threads);
+  const int threads = omp_get_max_threads();
+  std::FILE* log = opt.quiet ? nullptr : opt.log;
+
+  std::unique_ptr<Outputs> out;
+  if (!opt.out_dir.empty()) {
+    prepare_output_dir(opt.out_dir, opt.overwrite);
+    out = std::make_unique<Outputs>(scene, opt.out_dir);
+  }
+  sim.initialise();
+  if (log) {
+    const double tr = sim.rayleigh_time_step();
+    double vmax = 0.0;
+    for (std::size_t q = 0; q < sim.particles().size(); ++q)
+      vmax = std::max(
+          vmax, std::hypot(sim.particles().vx[q], sim.particles().vy[q], sim.particles().vz[q]));
+    for (const auto& w : sim.walls) vmax = std::max(vmax, w.velocity.norm());
+    const double vref = vmax > 0 ? vmax : 1.0;
+    std::fprintf(log, "scene %s: %zu particles, %zu walls, %llu steps, %d threads\n",
+                 scene.name.c_str(), sim.particles().size(), sim.walls.size(),
+                 (unsigned long long)scene.steps, threads);
+    std::fprintf(log,
+                 "time step %.4g s = %.3f x Rayleigh step %.4g s; Hertz contact duration "
+                 "%.4g s at %.3g m/s%s (%.0f steps)\n",
+                 sim.params.dt, sim.params.dt / tr, tr, sim.hertz_contact_duration(vref), vref,
+                 vmax > 0 ? "" : " (no speed in the scene; 1 m/s assumed)",
+                 sim.hertz_contact_duration(vref) / sim.params.dt);
+    const KernelFeatures k = sim.features();
+    std::fprintf(log,
+                 "contact kernel: Hertz-Mindlin, friction %s, rotation %s, damping %s; "
+                 "gravity %s; skin %.4g m\n",
+                 k.friction ? "on" : "off", k.rotation ? "on" : "off", k.damping ? "on" : "off",
+                 sim.params.gravity.norm() > 0 ? "on" : "off", sim.params.skin);
+    if (sim.params.local_damping > 0 || sim.params.global_damping > 0)
+      std::fprintf(log, "numerical damping: local %.3g, global %.3g 1/s\n",
+                   sim.params.local_damping, sim.params.global_damping);
+  }
+  if (out) out->maybe_write(sim);
+  sim.timers().reset();
+  Progress progress(log, scene.steps, scene.output.progress_seconds, opt.quiet);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::uint64_t s = 0; s < scene.steps; ++s) {
+    sim.step();
+    if (out) {
+      ScopedPhase sp(sim.timers(), Phase::Output);
+      out->maybe_write(sim);
+    }
+    progress.update(s + 1, sim.particles().size());
+  }
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  progress.finish();
+  RunResult r;
+  r.wall_seconds = wall;
+  r.particle_steps_per_second =
+      wall > 0 ? double(scene.steps) * double(sim.particles().size()) / wall : 0.0;
+  r.contacts_per_particle = contacts_per_particle(sim);
+  r.mean_stress_pa = mean_stress(sim);
+  if (log) {
+    std::fprintf(log,
+                 "done: %llu steps in %.3f s, %.4g particle-steps/s, %llu neighbour rebuilds\n",
+                 (unsigned long long)scene.steps, wall, r.particle_steps_per_second,
+                 (unsigned long long)sim.counters().rebuilds);
+    std::fprintf(log, "timing breakdown:\n");
+    double accounted = 0;
+    for (int ph = 0; ph < int(Phase::Count); ++ph) {
+      const double t = sim.timers().get(Phase(ph));
+      accounted += t;
+      if (t > 0)
+        std::fprintf(log, "  %-18s %9.3f s  %5.1f%%\n", std::string(phase_name(Phase(ph))).c_str(),
+                     t, wall > 0 ? 100.0 * t / wall : 0.0);
+    }
+    std::fprintf(log, "  %-18s %9.3f s  %5.1f%%\n", "other", wall - accounted,
+                 wall > 0 ? 100.0 * (wall - accounted) / wall : 0.0);
+    std::fprintf(log, "contacts per particle %.4f, mean stress %.5g Pa\n", r.contacts_per_particle,
+                 r.mean_stress_pa);
+  }
+  if (out) {
+    out->close();
+    write_summary((fs::path(opt.out_dir) / "summary.json").string(), scene, r, threads);
+  }
+  return r;
+}
+
+}  // namespace dem::scene

@@ -1,0 +1,239 @@
+#include "dem/scene/scene.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include "dem/scene/particle_file.hpp"
+#include "dem/scene/toml_reader.hpp"
+
+namespace dem::scene {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+void read_materials(const TableReader& top, Simulation& sim) {
+  const auto mats = top.tables("material");
+  if (mats.empty()) top.fail("material", "at least one [[material]] is required");
+  for (const auto& t : mats) {
+    Material m;
+    m.name = t.string("name");
+    t.require(!m.name.empty(), "name", "must not be empty");
+    t.require(!sim.materials.has(m.name), "name", "material '" + m.name + "' is defined twice");
+    const bool rigid = t.boolean_or("rigid", false);
+    m.density = t.number_or("density", rigid ? 0.0 : -1.0);
+    if (!rigid) t.require(m.density > 0.0, "density", "must be positive");
+    m.density_scale = t.number_or("density_scale", 1.0);
+    t.require(m.density_scale > 0.0, "density_scale", "must be positive");
+    if (rigid) {
+      m.youngs_modulus = m.shear_modulus = std::numeric_limits<double>::infinity();
+      m.poisson_ratio = t.number_or("poisson_ratio", 0.0);
+      t.require(!t.has("youngs_modulus") && !t.has("shear_modulus"), "rigid",
+                "a rigid material takes no elastic modulus");
+    } else {
+      m.poisson_ratio = t.number("poisson_ratio");
+      t.require(m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5, "poisson_ratio",
+                "must be in (-1, 0.5)");
+      const bool has_e = t.has("youngs_modulus"), has_g = t.has("shear_modulus");
+      if (has_e == has_g)
+        t.fail(has_e ? "shear_modulus" : "",
+               "give exactly one of youngs_modulus and shear_modulus (the other follows from "
+               "poisson_ratio)");
+      if (has_e) {
+        m.youngs_modulus = t.number("youngs_modulus");
+        t.require(m.youngs_modulus > 0.0, "youngs_modulus", "must be positive");
+        m.shear_modulus = m.youngs_modulus / (2.0 * (1.0 + m.poisson_ratio));
+      } else {
+        m.shear_modulus = t.number("shear_modulus");
+        t.require(m.shear_modulus > 0.0, "shear_modulus", "must be positive");
+        m.youngs_modulus = 2.0 * m.shear_modulus * (1.0 + m.poisson_ratio);
+      }
+    }
+    t.finish();
+    sim.materials.add(m);
+  }
+}
+
+void read_contact(const TableReader& top, Simulation& sim) {
+  double friction = 0.0, restitution = 1.0;
+  if (top.has("contact")) {
+    const TableReader c = top.table("contact");
+    const std::string model = c.string_or("model", "hertz-mindlin");
+    c.require(model == "hertz-mindlin", "model", "only \"hertz-mindlin\" is available");
+    friction = c.number_or("friction", 0.0);
+    c.require(friction >= 0.0, "friction", "must be >= 0");
+    restitution = c.number_or("restitution", 1.0);
+    c.require(restitution > 0.0 && restitution <= 1.0, "restitution", "must be in (0, 1]");
+    for (const auto& p : c.tables("pair")) {
+      const auto names = p.strings("materials");
+      p.require(names.size() == 2, "materials", "expected two material names");
+      std::uint32_t a = 0, b = 0;
+      for (int k = 0; k < 2; ++k) {
+        p.require(sim.materials.has(names[k]), "materials", "unknown material '" + names[k] + "'");
+        (k == 0 ? a : b) = sim.materials.index_of(names[k]);
+      }
+      const double f = p.number_or("friction", friction);
+      p.require(f >= 0.0, "friction", "must be >= 0");
+      const double e = p.number_or("restitution", restitution);
+      p.require(e > 0.0 && e <= 1.0, "restitution", "must be in (0, 1]");
+      p.finish();
+      sim.materials.set_pair(a, b, f, e);
+    }
+    c.finish();
+  }
+  sim.materials.set_default(friction, restitution);
+}
+
+void read_particles(const TableReader& top, const fs::path& dir, Simulation& sim) {
+  const TableReader t = top.table("particles");
+  const std::string mname = t.string("material");
+  t.require(sim.materials.has(mname), "material", "unknown material '" + mname + "'");
+  const std::uint32_t mat = sim.materials.index_of(mname);
+  t.require(!sim.materials[mat].rigid(), "material", "particles cannot be of a rigid material");
+  std::vector<ParticleRecord> recs;
+  if (t.has("file") == t.has("list"))
+    t.fail(t.has("file") ? "list" : "", "give exactly one of 'file' and 'list'");
+  if (t.has("file")) {
+    fs::path f = t.string("file");
+    if (f.is_relative()) f = dir / f;
+    try {
+      recs = read_particle_file(f.lexically_normal().string());
+    } catch (const InputError& e) {
+      t.fail("file", e.what());
+    }
+  } else {
+    const toml::value& list = t.raw("list");
+    if (!list.is_array() || list.as_array().empty())
+      t.fail("list", "expected a non-empty array of [x, y, z, r] arrays");
+    for (const auto& e : list.as_array()) {
+      if (!e.is_array()) t.fail("list", "expected arrays of 4, 7 or 10 numbers");
+      std::vector<double> v;
+      for (const auto& n : e.as_array()) {
+        if (n.is_floating())
+          v.push_back(n.as_floating());
+        else if (n.is_integer())
+          v.push_back(double(n.as_integer()));
+        else
+          t.fail("list", "expected numbers");
+        if (!std::isfinite(v.back())) t.fail("list", "values must be finite");
+      }
+      if (v.size() != 4 && v.size() != 7 && v.size() != 10)
+        t.fail("list", "each particle is [x, y, z, r] (+ [vx, vy, vz] (+ [wx, wy, wz]))");
+      if (!(v[3] > 0.0)) t.fail("list", "radius must be positive");
+      ParticleRecord r{Vec3(v[0], v[1], v[2]), v[3]};
+      if (v.size() >= 7) r.velocity = Vec3(v[4], v[5], v[6]);
+      if (v.size() == 10) r.spin = Vec3(v[7], v[8], v[9]);
+      recs.push_back(r);
+    }
+  }
+  const std::int64_t first_id = t.integer_or("first_id", 0);
+  t.require(first_id >= 0, "first_id", "must be >= 0");
+  t.finish();
+  for (std::size_t k = 0; k < recs.size(); ++k)
+    sim.add_particle(std::uint64_t(first_id) + k, recs[k].position, recs[k].radius, mat,
+                     recs[k].velocity, recs[k].spin);
+}
+
+void read_walls(const TableReader& top, Simulation& sim) {
+  for (const auto& t : top.tables("wall")) {
+    PlanarWall w;
+    w.name = t.string_or("name", "wall" + std::to_string(sim.walls.size()));
+    for (const auto& o : sim.walls)
+      t.require(o.name != w.name, "name", "wall '" + w.name + "' is defined twice");
+    w.point = t.vec3("point");
+    w.normal = t.vec3("normal");
+    t.require(w.normal.norm() > 0.0, "normal", "must not be zero");
+    w.normal.normalize();
+    const std::string mname = t.string("material");
+    t.require(sim.materials.has(mname), "material", "unknown material '" + mname + "'");
+    w.material = sim.materials.index_of(mname);
+    w.velocity = t.vec3_or("velocity", Vec3::Zero());
+    if (t.has("u_axis")) w.u_axis = t.vec3("u_axis");
+    if (t.has("u_range")) {
+      const auto r = t.numbers("u_range");
+      t.require(r.size() == 2 && r[0] < r[1], "u_range", "expected [min, max] with min < max");
+      w.u_min = r[0], w.u_max = r[1];
+    }
+    if (t.has("v_range")) {
+      const auto r = t.numbers("v_range");
+      t.require(r.size() == 2 && r[0] < r[1], "v_range", "expected [min, max] with min < max");
+      w.v_min = r[0], w.v_max = r[1];
+    }
+    t.finish();
+    w.normalise();
+    sim.walls.push_back(w);
+  }
+}
+
+}  // namespace
+
+std::unique_ptr<Scene> load_scene(const std::string& path) {
+  const toml::value root = parse_toml_file(path);
+  const TableReader top(root, "", path);
+  auto sc = std::make_unique<Scene>();
+  sc->file = path;
+  const fs::path dir = fs::path(path).parent_path();
+  if (top.has("scene")) {
+    const TableReader s = top.table("scene");
+    sc->name = s.string_or("name", "");
+    sc->description = s.string_or("description", "");
+    s.finish();
+  }
+  if (sc->name.empty()) sc->name = fs::path(path).stem().string();
+  Simulation& sim = sc->sim;
+
+  read_materials(top, sim);
+  read_contact(top, sim);
+  read_particles(top, dir, sim);
+  read_walls(top, sim);
+
+  const TableReader s = top.table("simulation");
+  const std::int64_t steps = s.integer("steps");
+  s.require(steps >= 0, "steps", "must be >= 0");
+  sc->steps = std::uint64_t(steps);
+  if (s.has("dt") == s.has("dt_rayleigh_fraction"))
+    s.fail(s.has("dt") ? "dt_rayleigh_fraction" : "",
+           "give exactly one of dt [s] and dt_rayleigh_fraction");
+  if (s.has("dt")) {
+    sim.params.dt = s.number("dt");
+    s.require(sim.params.dt > 0.0, "dt", "the time step must be positive");
+  } else {
+    sc->dt_rayleigh_fraction = s.number("dt_rayleigh_fraction");
+    s.require(sc->dt_rayleigh_fraction > 0.0 && sc->dt_rayleigh_fraction <= 1.0,
+              "dt_rayleigh_fraction", "must be in (0, 1]");
+    sim.params.dt = sc->dt_rayleigh_fraction * sim.rayleigh_time_step();
+  }
+  double r_max = 0.0;
+  for (std::size_t q = 0; q < sim.particles().size(); ++q)
+    r_max = std::max(r_max, sim.particles().radius[q]);
+  sim.params.skin = s.number_or("skin", 0.2 * r_max);
+  s.require(sim.params.skin > 0.0, "skin", "must be positive");
+  const std::int64_t reorder = s.integer_or("reorder_every", 1);
+  s.require(reorder >= 0, "reorder_every", "must be >= 0");
+  sim.params.reorder_every = int(reorder);
+  sim.params.gravity = s.vec3_or("gravity", Vec3::Zero());
+  sim.params.local_damping = s.number_or("local_damping", 0.0);
+  s.require(sim.params.local_damping >= 0.0 && sim.params.local_damping < 1.0, "local_damping",
+            "must be in [0, 1)");
+  sim.params.global_damping = s.number_or("global_damping", 0.0);
+  s.require(sim.params.global_damping >= 0.0, "global_damping", "must be >= 0");
+  s.finish();
+
+  if (top.has("output")) {
+    const TableReader o = top.table("output");
+    const std::int64_t ts = o.integer_or("timeseries_interval", 0);
+    o.require(ts >= 0, "timeseries_interval", "must be >= 0");
+    const std::int64_t di = o.integer_or("dump_interval", 0);
+    o.require(di >= 0, "dump_interval", "must be >= 0");
+    sc->output.timeseries_interval = std::uint64_t(ts);
+    sc->output.dump_interval = std::uint64_t(di);
+    sc->output.progress_seconds = o.number_or("progress_seconds", 5.0);
+    o.require(sc->output.progress_seconds > 0.0, "progress_seconds", "must be positive");
+    o.finish();
+  }
+  top.finish();
+  return sc;
+}
+
+}  // namespace dem::scene

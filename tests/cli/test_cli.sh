@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# End-to-end tests of the `dem` command: byte-identical dumps at 1, 2 and 4 threads,
+# summary.json keys, refusal to overwrite, and clear errors with non-zero exits.
+set -u
+dem=$1
+src=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+pass=0
+check() {  # check NAME COMMAND...
+  local name=$1; shift
+  if "$@"; then pass=$((pass + 1)); else echo "FAILED: $name"; fail=$((fail + 1)); fi
+}
+scene=$src/tests/data/scenes/small_box.toml
+
+for t in 1 2 4; do
+  "$dem" run "$scene" --out "$tmp/t$t" --threads $t --quiet || { echo "FAILED: run at $t threads"; fail=$((fail + 1)); }
+done
+check "dumps identical 1 vs 2 threads" cmp -s "$tmp/t1/dump.bin" "$tmp/t2/dump.bin"
+check "dumps identical 1 vs 4 threads" cmp -s "$tmp/t1/dump.bin" "$tmp/t4/dump.bin"
+check "time series identical 1 vs 2 threads" cmp -s "$tmp/t1/timeseries.csv" "$tmp/t2/timeseries.csv"
+"$dem" run "$scene" --out "$tmp/again" --threads 2 --quiet
+check "repeated run identical" cmp -s "$tmp/t2/dump.bin" "$tmp/again/dump.bin"
+for key in steps particles threads wall_seconds particle_steps_per_second timing \
+           contacts_per_particle mean_stress_pa; do
+  check "summary has $key" grep -q "\"$key\"" "$tmp/t2/summary.json"
+done
+check "summary threads" grep -q '"threads": 4' "$tmp/t4/summary.json"
+
+# An existing run folder is refused unless --overwrite.
+"$dem" run "$scene" --out "$tmp/t1" --quiet 2>"$tmp/err"; rc=$?
+check "existing folder refused (exit $rc)" test $rc -ne 0
+check "refusal message" grep -q "not empty" "$tmp/err"
+check "overwrite allowed" "$dem" run "$scene" --out "$tmp/t1" --overwrite --quiet
+
+# A bad scene: message names the file, key and line; exit code 2.
+"$dem" run "$src/tests/data/bad_scenes/unknown_key.toml" --out "$tmp/bad" 2>"$tmp/err"; rc=$?
+check "bad scene exit code 2 (got $rc)" test $rc -eq 2
+check "bad scene message" grep -q "unknown_key.toml:5: \[simulation\] key 'stepz': unknown key" "$tmp/err"
+"$dem" run "$tmp/none.toml" --out "$tmp/bad2" 2>"$tmp/err"; rc=$?
+check "missing scene exit code" test $rc -eq 2
+check "missing scene message" grep -q "none.toml: file not found" "$tmp/err"
+
+# info and export-vtk on the dump.
+check "info" "$dem" info "$tmp/t2/dump.bin"
+check "export-vtk" "$dem" export-vtk "$tmp/t2/dump.bin" --out "$tmp/vtk"
+check "vtk files" test -s "$tmp/vtk/particles.pvd"
+check "--version" "$dem" --version
+
+echo "$pass passed, $fail failed"
+[ $fail -eq 0 ]

@@ -1,0 +1,50 @@
+// The same scene at 1, 2 and 4 threads, and repeated, gives bit-identical states.
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cstring>
+
+#include "dem/simulation.hpp"
+#include "test_support.hpp"
+
+using namespace dem;
+
+namespace {
+
+std::vector<double> run_state(int threads) {
+  omp_set_num_threads(threads);
+  Simulation s;
+  const auto m = dem::test::add_material(s, "soft", 5e7, 0.3, 2500);
+  s.materials.set_default(0.3, 0.6);
+  dem::test::add_random_cloud(s, m, 10, 10, 10, 0.0015, 0.003, 0.5, 7);
+  const Vec3 L = Vec3(10, 10, 10) * 2 * 0.003 * 1.02;
+  dem::test::add_box_walls(s, m, L);
+  s.walls.back().velocity = Vec3(0, 0, -0.05);  // the top wall compresses the cloud
+  s.params.dt = 2e-6;
+  s.params.skin = 0.0003;
+  s.params.gravity = Vec3(0, 0, -9.81);
+  s.run(1500);
+  const auto& p = s.particles();
+  std::vector<double> out;
+  for (const auto* a :
+       {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.rotx, &p.roty, &p.rotz})
+    out.insert(out.end(), a->begin(), a->begin() + p.n_real);
+  for (const auto* a : {&s.pairs().sx, &s.pairs().sy, &s.pairs().sz})
+    out.insert(out.end(), a->begin(), a->end());
+  for (const auto& w : s.walls)
+    for (int d = 0; d < 3; ++d) out.push_back(w.force[d]);
+  omp_set_num_threads(omp_get_num_procs());
+  return out;
+}
+
+}  // namespace
+
+TEST(Determinism, BitIdenticalAcrossThreadCounts) {
+  const auto one = run_state(1);
+  for (int t : {2, 4, 1}) {
+    const auto other = run_state(t);
+    ASSERT_EQ(one.size(), other.size()) << t << " threads";
+    EXPECT_EQ(std::memcmp(one.data(), other.data(), one.size() * sizeof(double)), 0)
+        << t << " threads";
+  }
+}

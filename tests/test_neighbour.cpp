@@ -1,0 +1,107 @@
+// Neighbour search against brute force on random polydisperse packings (radius ratio 3),
+// through many rebuilds and reorderings; contact history kept across both.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <set>
+
+#include "dem/simulation.hpp"
+#include "test_support.hpp"
+
+using namespace dem;
+
+namespace {
+
+using IdPair = std::pair<std::uint64_t, std::uint64_t>;
+
+IdPair key(std::uint64_t a, std::uint64_t b) {
+  return a < b ? IdPair{a, b} : IdPair{b, a};
+}
+
+std::set<IdPair> listed(const Simulation& s) {
+  std::set<IdPair> out;
+  const auto& p = s.particles();
+  for (std::size_t k = 0; k < s.pairs().size(); ++k)
+    out.insert(key(p.id[s.pairs().i[k]], p.id[s.pairs().j[k]]));
+  return out;
+}
+
+std::set<IdPair> brute_force(const Simulation& s, double extra) {
+  std::set<IdPair> out;
+  const auto& p = s.particles();
+  for (std::size_t a = 0; a < p.n_real; ++a)
+    for (std::size_t b = a + 1; b < p.n_real; ++b) {
+      const double d = std::hypot(p.x[a] - p.x[b], p.y[a] - p.y[b], p.z[a] - p.z[b]);
+      if (d < p.radius[a] + p.radius[b] + extra) out.insert(key(p.id[a], p.id[b]));
+    }
+  return out;
+}
+
+void make_scene(Simulation& s, double skin, int reorder_every, double v, double rmin = 0.001,
+                double spacing = 1.02) {
+  const auto m = dem::test::add_material(s, "soft", 5e7, 0.3, 2500);
+  s.materials.set_default(0.3, 0.7);
+  dem::test::add_random_cloud(s, m, 9, 8, 7, rmin, 0.003, v, 42, spacing);
+  dem::test::add_box_walls(s, m, Vec3(9, 8, 7) * 2 * 0.003 * spacing);
+  s.params.dt = 2e-6;
+  s.params.skin = skin;
+  s.params.reorder_every = reorder_every;
+}
+
+}  // namespace
+
+TEST(Neighbour, MatchesBruteForceThroughRebuildsAndReorders) {
+  Simulation s;
+  make_scene(s, 0.0004, 1, 2.0);
+  s.initialise();
+  ASSERT_GT(s.particles().size(), 400u);
+  std::uint64_t seen_rebuilds = s.counters().rebuilds;
+  int checked_rebuilds = 0;
+  for (int step = 0; step < 3000; ++step) {
+    s.step();
+    const auto have = listed(s);
+    ASSERT_EQ(have.size(), s.pairs().size()) << "a pair is listed twice";
+    if (s.counters().rebuilds != seen_rebuilds) {
+      seen_rebuilds = s.counters().rebuilds;
+      ASSERT_EQ(have, brute_force(s, s.params.skin)) << "after rebuild at step " << step;
+      ++checked_rebuilds;
+    } else if (step % 50 == 0) {
+      // Between rebuilds every touching pair must be in the list.
+      for (const auto& t : brute_force(s, 0.0)) ASSERT_TRUE(have.count(t)) << "missed a contact";
+    }
+  }
+  EXPECT_GT(checked_rebuilds, 20);
+}
+
+TEST(Neighbour, HistorySurvivesRebuildsAndReordering) {
+  // A: a huge skin, never rebuilt or reordered. B: a small skin, rebuilt every 10 steps and
+  // reordered at every rebuild. With the history kept by stable key the springs agree.
+  Simulation a, b;
+  make_scene(a, 0.01, 0, 0.05, 0.0028, 0.99);
+  make_scene(b, 0.0002, 1, 0.05, 0.0028, 0.99);
+  a.initialise();
+  b.initialise();
+  for (int step = 0; step < 600; ++step) {
+    a.step();
+    if (step % 10 == 0) b.request_rebuild();
+    b.step();
+  }
+  EXPECT_EQ(a.counters().rebuilds, 1u);
+  EXPECT_GT(b.counters().rebuilds, 55u);
+  std::map<IdPair, Vec3> springs_a;
+  const auto& pa = a.particles();
+  for (std::size_t k = 0; k < a.pairs().size(); ++k)
+    springs_a[{pa.id[a.pairs().i[k]], pa.id[a.pairs().j[k]]}] =
+        Vec3(a.pairs().sx[k], a.pairs().sy[k], a.pairs().sz[k]);
+  const auto& pb = b.particles();
+  int compared = 0;
+  for (std::size_t k = 0; k < b.pairs().size(); ++k) {
+    const Vec3 sb(b.pairs().sx[k], b.pairs().sy[k], b.pairs().sz[k]);
+    if (sb.norm() == 0) continue;
+    const IdPair id{pb.id[b.pairs().i[k]], pb.id[b.pairs().j[k]]};
+    ASSERT_TRUE(springs_a.count(id));
+    EXPECT_NEAR((springs_a[id] - sb).norm(), 0.0, 1e-6 * sb.norm());
+    ++compared;
+  }
+  EXPECT_GT(compared, 50);
+}

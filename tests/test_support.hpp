@@ -1,0 +1,72 @@
+// Helpers shared by the engine tests: materials and small programmatic scenes.
+#pragma once
+#include <random>
+
+#include "dem/simulation.hpp"
+
+namespace dem::test {
+
+inline std::uint32_t add_material(Simulation& s, const std::string& name, double E, double nu,
+                                  double rho) {
+  Material m;
+  m.name = name;
+  m.youngs_modulus = E;
+  m.poisson_ratio = nu;
+  m.shear_modulus = E / (2 * (1 + nu));
+  m.density = rho;
+  return s.materials.add(m);
+}
+
+inline std::uint32_t add_rigid(Simulation& s, const std::string& name) {
+  Material m;
+  m.name = name;
+  m.youngs_modulus = m.shear_modulus = std::numeric_limits<double>::infinity();
+  return s.materials.add(m);
+}
+
+inline PlanarWall floor_wall(std::uint32_t material, double z = 0.0) {
+  PlanarWall w;
+  w.name = "floor";
+  w.point = Vec3(0, 0, z);
+  w.normal = Vec3(0, 0, 1);
+  w.material = material;
+  return w;
+}
+
+/// A random polydisperse cloud in a box, radii in [rmin, rmax], overlaps allowed to be
+/// small: particles are placed on a jittered lattice of spacing 2 rmax.
+inline void add_random_cloud(Simulation& s, std::uint32_t mat, int nx, int ny, int nz, double rmin,
+                             double rmax, double vscale, unsigned seed, double spacing = 1.02) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::uint64_t id = 0;
+  const double a = 2.0 * rmax * spacing;
+  for (int k = 0; k < nz; ++k)
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        const double r = rmin + (rmax - rmin) * u(rng);
+        const double jit = std::max(0.0, 0.5 * (a - 2 * r));
+        Vec3 x((i + 0.5) * a + jit * (2 * u(rng) - 1), (j + 0.5) * a + jit * (2 * u(rng) - 1),
+               (k + 0.5) * a + jit * (2 * u(rng) - 1));
+        Vec3 v(2 * u(rng) - 1, 2 * u(rng) - 1, 2 * u(rng) - 1);
+        Vec3 w(2 * u(rng) - 1, 2 * u(rng) - 1, 2 * u(rng) - 1);
+        s.add_particle(id++ * 7 + 3, x, r, mat, vscale * v, (vscale / rmax) * w);
+      }
+}
+
+/// Six walls around the box [0, L]^3.
+inline void add_box_walls(Simulation& s, std::uint32_t mat, const Vec3& L) {
+  for (int d = 0; d < 3; ++d)
+    for (int side = 0; side < 2; ++side) {
+      PlanarWall w;
+      w.name = std::string("w") + char('x' + d) + (side ? "+" : "-");
+      w.point = Vec3::Zero();
+      w.point[d] = side ? L[d] : 0.0;
+      w.normal = Vec3::Zero();
+      w.normal[d] = side ? -1.0 : 1.0;
+      w.material = mat;
+      s.walls.push_back(w);
+    }
+}
+
+}  // namespace dem::test

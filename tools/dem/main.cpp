@@ -1,0 +1,66 @@
+// The `dem` command: run a scene, inspect and export dumps.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <string>
+
+#include "commands_io.hpp"
+#include "dem/scene/runner.hpp"
+#include "dem/scene/scene.hpp"
+#include "dem/scene/toml_reader.hpp"
+
+namespace {
+
+int cmd_run(const std::string& scene_file, const std::string& out, int threads, bool overwrite,
+            bool quiet) {
+  auto scene = dem::scene::load_scene(scene_file);
+  dem::scene::RunOptions opt;
+  opt.out_dir = out;
+  opt.threads = threads;
+  opt.overwrite = overwrite;
+  opt.quiet = quiet;
+  dem::scene::run_scene(*scene, opt);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"dem: discrete element triaxial test environment (spheres, Hertz-Mindlin)"};
+  app.set_version_flag("--version", std::string("dem ") + DEM_VERSION);
+  app.require_subcommand(1);
+
+  std::string scene_file, out_dir, dump_path;
+  int threads = 0;
+  bool overwrite = false, quiet = false;
+
+  auto* run = app.add_subcommand("run", "Run a scene file");
+  run->add_option("SCENE", scene_file, "Scene file (TOML, docs/scene-format.md)")->required();
+  run->add_option("--out", out_dir, "Output folder (refused if it exists and is not empty)");
+  run->add_option("--threads", threads, "OpenMP threads (default: all cores)")
+      ->check(CLI::PositiveNumber);
+  run->add_flag("--overwrite", overwrite, "Allow an existing non-empty output folder");
+  run->add_flag("--quiet", quiet, "No progress or timing breakdown");
+
+  auto* info = app.add_subcommand("info", "Summarise a dump: frames, counts, time range");
+  info->add_option("DUMP", dump_path, "Dump file")->required();
+
+  auto* vtk = app.add_subcommand("export-vtk", "Write ParaView .vtp files of a dump");
+  vtk->add_option("DUMP", dump_path, "Dump file")->required();
+  vtk->add_option("--out", out_dir, "Output folder")->required();
+  vtk->add_flag("--overwrite", overwrite, "Allow an existing non-empty output folder");
+
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (*run) return cmd_run(scene_file, out_dir, threads, overwrite, quiet);
+    if (*info) return dem::cli::cmd_info(dump_path);
+    if (*vtk) return dem::cli::cmd_export_vtk(dump_path, out_dir, overwrite);
+  } catch (const dem::scene::InputError& e) {
+    std::fprintf(stderr, "dem: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "dem: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
