@@ -1,4 +1,7 @@
 // The per-step hot loops: sphere–sphere pair kernel, the gather, walls, integration.
+// Each is an orphaned `omp for` (a worksharing loop with its implied barrier), run inside the
+// one parallel region that Simulation::step opens: a fork/join costs several microseconds on
+// these cores, a barrier about one.
 #include <omp.h>
 
 #include <cmath>
@@ -8,10 +11,11 @@
 
 namespace dem {
 
-// The pair loop; Coef(i, j) returns the pair's ContactCoef (loop-invariant for a
-// single-material scene, a gather from the table otherwise).
-template <bool F, bool R, bool D, class CoefFn>
-void pair_loop(const ParticleStore& p, PairList& pl, double dt, CoefFn coef_of) {
+// The pair loop. Multi: the coefficients are gathered per pair from the SoA table
+// (row-major by material pair); otherwise they are loop invariants (one material), kept in
+// scalars so that the loop vectorises.
+template <bool F, bool R, bool D, bool Multi>
+void pair_loop(const ParticleStore& p, PairList& pl, double dt, const CoefTable& t) {
   const double* __restrict x = p.x.data();
   const double* __restrict y = p.y.data();
   const double* __restrict z = p.z.data();
@@ -39,8 +43,15 @@ void pair_loop(const ParticleStore& p, PairList& pl, double dt, CoefFn coef_of) 
   double* __restrict tjy = pl.tjy.data();
   double* __restrict tjz = pl.tjz.data();
   const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(pl.size());
+  const std::uint32_t nmat = t.nmat;
+  const double* __restrict ckn = t.kn.data();
+  const double* __restrict ckt = t.kt.data();
+  const double* __restrict ccn = t.cn.data();
+  const double* __restrict cct = t.ct.data();
+  const double* __restrict cmu = t.mu.data();
+  const double kn0 = t.kn[0], kt0 = t.kt[0], cn0 = t.cn[0], ct0 = t.ct[0], mu0 = t.mu[0];
 
-#pragma omp parallel for simd schedule(static)
+#pragma omp for simd schedule(static)
   for (std::ptrdiff_t k = 0; k < np; ++k) {
     const std::int32_t i = pi[k], j = pj[k];
     const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
@@ -59,7 +70,11 @@ void pair_loop(const ParticleStore& p, PairList& pl, double dt, CoefFn coef_of) 
       wry = arm_i * wy[i] + arm_j * wy[j];
       wrz = arm_i * wz[i] + arm_j * wz[j];
     }
-    const ContactCoef c = coef_of(mat[i], mat[j]);
+    ContactCoef c{kn0, kt0, cn0, ct0, mu0};
+    if constexpr (Multi) {
+      const std::uint32_t m = mat[i] * nmat + mat[j];
+      c = ContactCoef{ckn[m], ckt[m], ccn[m], cct[m], cmu[m]};
+    }
     double s0 = 0, s1 = 0, s2 = 0;
     if constexpr (F) {
       s0 = sx[k];
@@ -94,18 +109,10 @@ void pair_loop(const ParticleStore& p, PairList& pl, double dt, CoefFn coef_of) 
 
 template <bool F, bool R, bool D>
 void pair_kernel_impl(Simulation& s) {
-  const std::uint32_t nmat = static_cast<std::uint32_t>(s.materials.size());
-  if (nmat == 1) {
-    const ContactCoef c = s.coef_[0];
-    pair_loop<F, R, D>(s.p_, s.pairs_, s.params.dt,
-                       [c](std::uint32_t, std::uint32_t) { return c; });
-  } else {
-    const ContactCoef* __restrict coef = s.coef_.data();
-    pair_loop<F, R, D>(s.p_, s.pairs_, s.params.dt, [coef, nmat](std::uint32_t a, std::uint32_t b) {
-      const ContactCoef* c = coef + (a * nmat + b);
-      return ContactCoef{c->kn, c->kt, c->cn, c->ct, c->mu};
-    });
-  }
+  if (s.coef_table_.nmat == 1)
+    pair_loop<F, R, D, false>(s.p_, s.pairs_, s.params.dt, s.coef_table_);
+  else
+    pair_loop<F, R, D, true>(s.p_, s.pairs_, s.params.dt, s.coef_table_);
 }
 
 template <bool F, bool R, bool D>
@@ -117,7 +124,7 @@ void wall_kernel_impl(Simulation& s) {
   const std::vector<PlanarWall>& walls = s.walls;
   const std::ptrdiff_t nc = static_cast<std::ptrdiff_t>(wc.size());
   // One loop over the candidates of all walls; each entry writes only its own slots.
-#pragma omp parallel for schedule(static)
+#pragma omp for schedule(static)
   for (std::ptrdiff_t c = 0; c < nc; ++c) {
     const std::int32_t i = wc.particle[c];
     const PlanarWall& w = walls[wc.wall[c]];
@@ -199,7 +206,7 @@ void Simulation::wall_totals() {
   // Each wall sums its own entries in order: the same totals whatever the thread count.
   const WallContactList& wc = wall_contacts_;
   const std::ptrdiff_t nw = static_cast<std::ptrdiff_t>(walls.size());
-#pragma omp parallel for schedule(static)
+#pragma omp for schedule(static)
   for (std::ptrdiff_t w = 0; w < nw; ++w) {
     PlanarWall& wl = walls[w];
     Vec3 force = Vec3::Zero(), torque = Vec3::Zero();
@@ -239,10 +246,9 @@ void Simulation::gather_forces() {
     }
   };
   if (p_.n_ghost > 0) {
-    ScopedPhase sp(timers_, Phase::Periodic);
     const ImageGroup& g = ghosts_->images();
     // Ghost totals, rotated back into the owner's frame: R(-k) f.
-#pragma omp parallel for schedule(static)
+#pragma omp for schedule(static)
     for (std::ptrdiff_t q = nr; q < nt; ++q) {
       double f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
       j_side(q, f, t);
@@ -255,10 +261,10 @@ void Simulation::gather_forces() {
       p_.tz[q] = rb(2, 0) * t[0] + rb(2, 1) * t[1] + rb(2, 2) * t[2];
     }
   }
-  ScopedPhase sp(timers_, Phase::Gather);
+  mark_phase(Phase::Periodic);
   const bool has_ghosts = p_.n_ghost > 0;
   const WallContactList& wc = wall_contacts_;
-#pragma omp parallel for schedule(static)
+#pragma omp for schedule(static)
   for (std::ptrdiff_t q = 0; q < nr; ++q) {
     double f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
     for (std::int32_t k = pl.i_begin[q]; k < pl.i_begin[q + 1]; ++k) {
@@ -301,14 +307,13 @@ void Simulation::gather_forces() {
   }
 }
 
-void Simulation::half_kick() {
+void Simulation::half_kick(bool barrier) {
   const std::ptrdiff_t nr = static_cast<std::ptrdiff_t>(p_.n_real);
   const double h = 0.5 * params.dt;
   const double gx = params.gravity.x(), gy = params.gravity.y(), gz = params.gravity.z();
   const double ld = params.local_damping, gd = params.global_damping;
   const bool damp = ld > 0.0 || gd > 0.0;
-#pragma omp parallel for schedule(static)
-  for (std::ptrdiff_t q = 0; q < nr; ++q) {
+  auto kick = [&](std::ptrdiff_t q) {
     const double im = p_.inv_mass[q], ii = p_.inv_inertia[q];
     double f[3] = {p_.fx[q], p_.fy[q], p_.fz[q]};
     double t[3] = {p_.tx[q], p_.ty[q], p_.tz[q]};
@@ -332,15 +337,23 @@ void Simulation::half_kick() {
     p_.wx[q] += h * t[0] * ii;
     p_.wy[q] += h * t[1] * ii;
     p_.wz[q] += h * t[2] * ii;
+  };
+  if (barrier) {
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t q = 0; q < nr; ++q) kick(q);
+  } else {
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t q = 0; q < nr; ++q) kick(q);
   }
 }
 
-double Simulation::kick_drift() {
-  half_kick();
+void Simulation::kick_drift() {
+  half_kick(/*barrier=*/false);
   const std::ptrdiff_t nr = static_cast<std::ptrdiff_t>(p_.n_real);
   const double dt = params.dt;
   double max_d2 = 0.0;
-#pragma omp parallel for schedule(static) reduction(max : max_d2)
+  // The same static partition as half_kick, so a thread drifts the particles it kicked.
+#pragma omp for schedule(static)
   for (std::ptrdiff_t q = 0; q < nr; ++q) {
     p_.x[q] += dt * p_.vx[q];
     p_.y[q] += dt * p_.vy[q];
@@ -352,7 +365,8 @@ double Simulation::kick_drift() {
     const double d2 = dx * dx + dy * dy + dz * dz;
     max_d2 = d2 > max_d2 ? d2 : max_d2;
   }
-  return max_d2;
+  // Per-thread maxima; the largest is exact whatever the partition.
+  thread_max_[omp_get_thread_num() * kPad] = max_d2;
 }
 
 }  // namespace dem

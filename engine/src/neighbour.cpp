@@ -182,6 +182,7 @@ void Simulation::rebuild() {
       ghost_list_.push_back(std::int32_t(q));
     }
     for (std::size_t q = 0; q < nr; ++q) ghost_begin_[q + 1] += ghost_begin_[q];
+#pragma omp parallel
     refresh_ghosts();
   } else {
     p.resize_ghosts(0);
@@ -324,7 +325,7 @@ void Simulation::refresh_ghosts() {
     v = r(1, 0) * a + r(1, 1) * b + r(1, 2) * c;
     w = r(2, 0) * a + r(2, 1) * b + r(2, 2) * c;
   };
-#pragma omp parallel for schedule(static)
+#pragma omp for schedule(static)
   for (std::ptrdiff_t gq = 0; gq < std::ptrdiff_t(p_.n_ghost); ++gq) {
     const std::size_t q = nr + gq;
     const std::int32_t o = p_.ghost_owner[gq];

@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -86,6 +87,17 @@ void Simulation::initialise() {
     const PairCoefficients& c = materials.pairs()[k];
     coef_[k] = ContactCoef{c.kn, c.kt, c.cn, c.ct, c.friction};
   }
+  coef_table_.nmat = static_cast<std::uint32_t>(materials.size());
+  for (auto* v : {&coef_table_.kn, &coef_table_.kt, &coef_table_.cn, &coef_table_.ct,
+                  &coef_table_.mu})
+    v->clear();
+  for (const ContactCoef& c : coef_) {
+    coef_table_.kn.push_back(c.kn);
+    coef_table_.kt.push_back(c.kt);
+    coef_table_.cn.push_back(c.cn);
+    coef_table_.ct.push_back(c.ct);
+    coef_table_.mu.push_back(c.mu);
+  }
   if (!features_forced_) {
     features_.friction = materials.any_friction();
     features_.damping = materials.any_damping();
@@ -126,17 +138,37 @@ double Simulation::hertz_contact_duration(double v) const {
   return 2.87 * std::pow(m_star * m_star / (r_star * e_star * e_star * v), 0.2);
 }
 
-void Simulation::compute_forces() {
+void Simulation::mark_phase(Phase ph) {
+#pragma omp master
   {
-    ScopedPhase sp(timers_, Phase::Contact);
-    pair_forces();
+    const auto now = PhaseTimers::clock::now();
+    timers_.add(ph, std::chrono::duration<double>(now - mark_).count());
+    mark_ = now;
   }
+}
+
+double Simulation::largest_displacement2() const {
+  double m = 0.0;
+  for (std::size_t t = 0; t < thread_max_.size(); t += kPad) m = std::max(m, thread_max_[t]);
+  return m;
+}
+
+void Simulation::forces_in_region() {
+  pair_forces();
+  mark_phase(Phase::Contact);
   if (!walls.empty()) {
-    ScopedPhase sp(timers_, Phase::Walls);
     wall_forces();
     wall_totals();
+    mark_phase(Phase::Walls);
   }
-  gather_forces();  // times itself (gather, and the periodic force return)
+  gather_forces();  // marks the periodic force return and the gather
+  mark_phase(Phase::Gather);
+}
+
+void Simulation::compute_forces() {
+  mark_ = PhaseTimers::clock::now();
+#pragma omp parallel
+  forces_in_region();
   for (auto& c : contributors_) {
     ScopedPhase sp(timers_, c->phase());
     c->add_forces(*this);
@@ -145,27 +177,51 @@ void Simulation::compute_forces() {
 
 void Simulation::step() {
   if (!initialised_) initialise();
-  double max_d2;
+  thread_max_.assign(std::size_t(omp_get_max_threads()) * kPad, 0.0);
+  mark_ = PhaseTimers::clock::now();
+#pragma omp parallel
   {
-    ScopedPhase sp(timers_, Phase::Integrate);
-    max_d2 = kick_drift();
+    kick_drift();
+    mark_phase(Phase::Integrate);
   }
+  const double max_d2 = largest_displacement2();
   for (auto& w : walls) {
     w.point += params.dt * w.velocity;
     w.moved_since_build += params.dt * w.velocity.norm();
   }
   max_disp2_ = max_d2;
-  if (need_rebuild(max_d2)) {
+  const bool rebuilt = need_rebuild(max_d2);
+  if (rebuilt) {
     ScopedPhase sp(timers_, Phase::Neighbour);
     rebuild();
-  } else if (p_.n_ghost > 0) {
-    ScopedPhase sp(timers_, Phase::Periodic);
-    refresh_ghosts();
   }
-  compute_forces();
+  // One parallel region for the forces (and the closing half kick when no force
+  // contributor has to run in between).
+  const bool kick_inside = contributors_.empty();
+  mark_ = PhaseTimers::clock::now();
+#pragma omp parallel
   {
-    ScopedPhase sp(timers_, Phase::Integrate);
-    half_kick();
+    if (!rebuilt && p_.n_ghost > 0) {
+      refresh_ghosts();
+      mark_phase(Phase::Periodic);
+    }
+    forces_in_region();
+    if (kick_inside) {
+      half_kick();
+      mark_phase(Phase::Integrate);
+    }
+  }
+  if (!kick_inside) {
+    for (auto& c : contributors_) {
+      ScopedPhase sp(timers_, c->phase());
+      c->add_forces(*this);
+    }
+    mark_ = PhaseTimers::clock::now();
+#pragma omp parallel
+    {
+      half_kick();
+      mark_phase(Phase::Integrate);
+    }
   }
   ++counters_.step;
   counters_.time += params.dt;

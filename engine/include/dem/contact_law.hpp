@@ -12,6 +12,8 @@
 //   Damping: see restitution.hpp.
 #pragma once
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 #include "dem/material.hpp"
 
@@ -28,6 +30,12 @@ struct KernelFeatures {
 /// Kernel constants of one material pair (copied from PairCoefficients).
 struct ContactCoef {
   double kn, kt, cn, ct, mu;
+};
+
+/// The kernel constants of every material pair as a struct of arrays (row-major by pair).
+struct CoefTable {
+  std::uint32_t nmat = 0;
+  std::vector<double> kn, kt, cn, ct, mu;
 };
 
 /// Result of one contact evaluation: force on body i (j receives the opposite) and the

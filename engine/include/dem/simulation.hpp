@@ -128,8 +128,12 @@ class Simulation {
   void gather_forces();
   void wall_forces();
   void wall_totals();
-  void half_kick();
-  double kick_drift();  // returns the largest squared displacement since the last build
+  // Inside a parallel region (orphaned worksharing loops):
+  void half_kick(bool barrier = true);
+  void kick_drift();  // leaves each thread's largest squared displacement in thread_max_
+  void forces_in_region();
+  void mark_phase(Phase p);  // master: adds the time since the last mark to phase p
+  double largest_displacement2() const;
   bool need_rebuild(double max_disp2) const;
 
   ParticleStore p_;
@@ -145,7 +149,11 @@ class Simulation {
   bool initialised_ = false;
   bool rebuild_requested_ = false;
   double max_disp2_ = 0.0;
+  static constexpr int kPad = 8;  // one cache line per thread
+  std::vector<double> thread_max_;
+  PhaseTimers::clock::time_point mark_;
   std::vector<ContactCoef> coef_;          // per material pair, row-major
+  CoefTable coef_table_;                   // the same as a struct of arrays, for the pair loop
   std::vector<std::int32_t> ghost_begin_;  // ghosts of real p: [ghost_begin_[p], ghost_begin_[p+1])
   std::vector<std::int32_t> ghost_list_;   // ghost indices grouped by owner
   using PairKernel = void (*)(Simulation&);

@@ -1,0 +1,1 @@
+# Validation programs (docs/validation.md).
