@@ -31,6 +31,20 @@ void BM_ContactForces(benchmark::State& st) {
 }
 BENCHMARK(BM_ContactForces)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTime();
 
+// Each phase of a step on its own, to see how it scales with threads.
+void BM_Phase(benchmark::State& st) {
+  auto sc = peer_scene(int(st.range(0)));
+  const auto ph = static_cast<dem::Phase>(st.range(1));
+  for (auto _ : st) sc->sim.run_phase(ph);
+  st.SetLabel(std::string(dem::phase_name(ph)));
+}
+BENCHMARK(BM_Phase)
+    ->ArgsProduct({{1, 2},
+                   {int(dem::Phase::Contact), int(dem::Phase::Walls), int(dem::Phase::Gather),
+                    int(dem::Phase::Integrate)}})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+
 void BM_FullStep(benchmark::State& st) {
   auto sc = peer_scene(int(st.range(0)));
   for (auto _ : st) sc->sim.step();

@@ -115,53 +115,93 @@ void pair_kernel_impl(Simulation& s) {
     pair_loop<F, R, D, true>(s.p_, s.pairs_, s.params.dt, s.coef_table_);
 }
 
+// The candidates of one wall: the wall's geometry is loop invariant, so the loop vectorises
+// like the pair loop.
 template <bool F, bool R, bool D>
-void wall_kernel_impl(Simulation& s) {
-  const ParticleStore& p = s.p_;
-  WallContactList& wc = s.wall_contacts_;
-  const std::uint32_t nmat = static_cast<std::uint32_t>(s.materials.size());
-  const double dt = s.params.dt;
-  const std::vector<PlanarWall>& walls = s.walls;
-  const std::ptrdiff_t nc = static_cast<std::ptrdiff_t>(wc.size());
-  // One loop over the candidates of all walls; each entry writes only its own slots.
-#pragma omp for schedule(static)
-  for (std::ptrdiff_t c = 0; c < nc; ++c) {
-    const std::int32_t i = wc.particle[c];
-    const PlanarWall& w = walls[wc.wall[c]];
-    const Vec3& n = w.normal;
-    const double ex = p.x[i] - w.point.x(), ey = p.y[i] - w.point.y(), ez = p.z[i] - w.point.z();
-    const double dist = ex * n.x() + ey * n.y() + ez * n.z();
-    double delta = p.radius[i] - dist;
-    if (w.bounded()) {
-      const double u = ex * w.u_axis.x() + ey * w.u_axis.y() + ez * w.u_axis.z();
-      const double v = ex * w.v_axis.x() + ey * w.v_axis.y() + ez * w.v_axis.z();
-      if (!(u >= w.u_min && u <= w.u_max && v >= w.v_min && v <= w.v_max)) delta = -1.0;
+void wall_loop(const ParticleStore& p, WallContactList& wc, const PlanarWall& w,
+               std::int32_t begin, std::int32_t end, const CoefTable& t, double dt) {
+  const double px = w.point.x(), py = w.point.y(), pz = w.point.z();
+  const double nx = w.normal.x(), ny = w.normal.y(), nz = w.normal.z();
+  const double ux = w.u_axis.x(), uy = w.u_axis.y(), uz = w.u_axis.z();
+  const double qx = w.v_axis.x(), qy = w.v_axis.y(), qz = w.v_axis.z();
+  const double wvx = w.velocity.x(), wvy = w.velocity.y(), wvz = w.velocity.z();
+  const double u_min = w.u_min, u_max = w.u_max, v_min = w.v_min, v_max = w.v_max;
+  const bool bounded = w.bounded();
+  const std::uint32_t nmat = t.nmat, wmat = w.material;
+  const double* __restrict x = p.x.data();
+  const double* __restrict y = p.y.data();
+  const double* __restrict z = p.z.data();
+  const double* __restrict vx = p.vx.data();
+  const double* __restrict vy = p.vy.data();
+  const double* __restrict vz = p.vz.data();
+  const double* __restrict wx = p.wx.data();
+  const double* __restrict wy = p.wy.data();
+  const double* __restrict wz = p.wz.data();
+  const double* __restrict rad = p.radius.data();
+  const double* __restrict im = p.inv_mass.data();
+  const std::uint32_t* __restrict mat = p.material.data();
+  const std::int32_t* __restrict part = wc.particle.data();
+  double* __restrict sx = wc.sx.data();
+  double* __restrict sy = wc.sy.data();
+  double* __restrict sz = wc.sz.data();
+  double* __restrict fx = wc.fx.data();
+  double* __restrict fy = wc.fy.data();
+  double* __restrict fz = wc.fz.data();
+  double* __restrict tx = wc.tx.data();
+  double* __restrict ty = wc.ty.data();
+  double* __restrict tz = wc.tz.data();
+  const double* __restrict ckn = t.kn.data();
+  const double* __restrict ckt = t.kt.data();
+  const double* __restrict ccn = t.cn.data();
+  const double* __restrict cct = t.ct.data();
+  const double* __restrict cmu = t.mu.data();
+#pragma omp for simd schedule(static) nowait
+  for (std::int32_t c = begin; c < end; ++c) {
+    const std::int32_t i = part[c];
+    const double ex = x[i] - px, ey = y[i] - py, ez = z[i] - pz;
+    const double dist = ex * nx + ey * ny + ez * nz;
+    double delta = rad[i] - dist;
+    if (bounded) {
+      const double u = ex * ux + ey * uy + ez * uz;
+      const double v = ex * qx + ey * qy + ez * qz;
+      const bool inside = u >= u_min && u <= u_max && v >= v_min && v <= v_max;
+      delta = inside ? delta : -1.0;
     }
-    const double arm = p.radius[i] - 0.5 * delta;
+    const double arm = rad[i] - 0.5 * delta;
     double wrx = 0, wry = 0, wrz = 0;
     if constexpr (R) {
-      wrx = arm * p.wx[i];
-      wry = arm * p.wy[i];
-      wrz = arm * p.wz[i];
+      wrx = arm * wx[i];
+      wry = arm * wy[i];
+      wrz = arm * wz[i];
     }
-    const double m_star = p.inv_mass[i] > 0.0 ? 1.0 / p.inv_mass[i] : 0.0;
-    const ContactCoef cf = s.coef_[p.material[i] * nmat + w.material];
-    double s0 = wc.sx[c], s1 = wc.sy[c], s2 = wc.sz[c];
-    const ContactForce f = hertz_mindlin<F, R, D>(
-        n.x(), n.y(), n.z(), delta, p.vx[i] - w.velocity.x(), p.vy[i] - w.velocity.y(),
-        p.vz[i] - w.velocity.z(), wrx, wry, wrz, p.radius[i], m_star, cf, dt, s0, s1, s2);
-    wc.sx[c] = s0;
-    wc.sy[c] = s1;
-    wc.sz[c] = s2;
-    wc.fx[c] = f.fx;
-    wc.fy[c] = f.fy;
-    wc.fz[c] = f.fz;
+    const double m_star = im[i] > 0.0 ? 1.0 / im[i] : 0.0;
+    const std::uint32_t m = mat[i] * nmat + wmat;
+    const ContactCoef cf{ckn[m], ckt[m], ccn[m], cct[m], cmu[m]};
+    double s0 = sx[c], s1 = sy[c], s2 = sz[c];
+    const ContactForce f = hertz_mindlin<F, R, D>(nx, ny, nz, delta, vx[i] - wvx, vy[i] - wvy,
+                                                  vz[i] - wvz, wrx, wry, wrz, rad[i], m_star,
+                                                  cf, dt, s0, s1, s2);
+    sx[c] = s0;
+    sy[c] = s1;
+    sz[c] = s2;
+    fx[c] = f.fx;
+    fy[c] = f.fy;
+    fz[c] = f.fz;
     if constexpr (F && R) {
-      wc.tx[c] = -arm * (n.y() * f.ftz - n.z() * f.fty);
-      wc.ty[c] = -arm * (n.z() * f.ftx - n.x() * f.ftz);
-      wc.tz[c] = -arm * (n.x() * f.fty - n.y() * f.ftx);
+      tx[c] = -arm * (ny * f.ftz - nz * f.fty);
+      ty[c] = -arm * (nz * f.ftx - nx * f.ftz);
+      tz[c] = -arm * (nx * f.fty - ny * f.ftx);
     }
   }
+}
+
+template <bool F, bool R, bool D>
+void wall_kernel_impl(Simulation& s) {
+  WallContactList& wc = s.wall_contacts_;
+  for (std::size_t w = 0; w < s.walls.size(); ++w)
+    wall_loop<F, R, D>(s.p_, wc, s.walls[w], wc.wall_begin[w], wc.wall_begin[w + 1],
+                       s.coef_table_, s.params.dt);
+#pragma omp barrier
 }
 
 namespace {

@@ -165,6 +165,19 @@ void Simulation::forces_in_region() {
   mark_phase(Phase::Gather);
 }
 
+void Simulation::run_phase(Phase ph) {
+#pragma omp parallel
+  {
+    switch (ph) {
+      case Phase::Contact: pair_forces(); break;
+      case Phase::Walls: wall_forces(); break;
+      case Phase::Gather: gather_forces(); break;
+      case Phase::Integrate: half_kick(); break;
+      default: break;
+    }
+  }
+}
+
 void Simulation::compute_forces() {
   mark_ = PhaseTimers::clock::now();
 #pragma omp parallel

@@ -5,11 +5,6 @@
 
 namespace dem {
 
-bool PlanarWall::bounded() const {
-  return std::isfinite(u_min) || std::isfinite(u_max) || std::isfinite(v_min) ||
-         std::isfinite(v_max);
-}
-
 void PlanarWall::normalise() {
   const double nn = normal.norm();
   if (!(nn > 0.0)) throw std::invalid_argument("wall '" + name + "': normal is zero");

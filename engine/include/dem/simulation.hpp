@@ -94,6 +94,8 @@ class Simulation {
   /// The phases of a step on their own, for benchmarks and tests.
   void rebuild();
   void compute_forces();
+  /// One phase on its own in a parallel region (benchmarks).
+  void run_phase(Phase p);
 
   // ---- state ----------------------------------------------------------------------------
   ParticleStore& particles() { return p_; }
@@ -162,6 +164,9 @@ class Simulation {
   friend void pair_kernel_impl(Simulation&);
   template <bool F, bool R, bool D>
   friend void wall_kernel_impl(Simulation&);
+  template <bool F, bool R, bool D>
+  friend void wall_loop(const ParticleStore&, WallContactList&, const PlanarWall&, std::int32_t,
+                        std::int32_t, const CoefTable&, double);
   using WallKernel = void (*)(Simulation&);
   WallKernel wall_kernel_ = nullptr;
 };

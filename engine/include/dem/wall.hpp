@@ -12,6 +12,7 @@
 namespace dem {
 
 struct PlanarWall {
+  static constexpr double kInf = std::numeric_limits<double>::infinity();
   std::string name;
   Vec3 point{0, 0, 0};   // a point of the plane; torques are taken about it
   Vec3 normal{0, 0, 1};  // unit normal towards the particles' side
@@ -31,7 +32,9 @@ struct PlanarWall {
 
   double moved_since_build = 0.0;  // path length since the last neighbour rebuild
 
-  bool bounded() const;
+  bool bounded() const {
+    return u_min > -kInf || u_max < kInf || v_min > -kInf || v_max < kInf;
+  }
   /// Completes u_axis/v_axis orthogonal to the normal (if they are not) and normalises.
   void normalise();
 };
