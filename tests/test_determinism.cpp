@@ -23,6 +23,7 @@ std::vector<double> run_state(int threads) {
   s.params.dt = 2e-6;
   s.params.skin = 0.0003;
   s.params.gravity = Vec3(0, 0, -9.81);
+  s.params.min_particles_per_thread = 1;  // use every thread even on this small scene
   s.run(1500);
   const auto& p = s.particles();
   std::vector<double> out;

@@ -118,8 +118,8 @@ void pair_kernel_impl(Simulation& s) {
 // The candidates of one wall: the wall's geometry is loop invariant, so the loop vectorises
 // like the pair loop.
 template <bool F, bool R, bool D>
-void wall_loop(const ParticleStore& p, WallContactList& wc, const PlanarWall& w,
-               std::int32_t begin, std::int32_t end, const CoefTable& t, double dt) {
+void wall_loop(const ParticleStore& p, WallContactList& wc, const PlanarWall& w, std::int32_t begin,
+               std::int32_t end, const CoefTable& t, double dt) {
   const double px = w.point.x(), py = w.point.y(), pz = w.point.z();
   const double nx = w.normal.x(), ny = w.normal.y(), nz = w.normal.z();
   const double ux = w.u_axis.x(), uy = w.u_axis.y(), uz = w.u_axis.z();
@@ -178,9 +178,9 @@ void wall_loop(const ParticleStore& p, WallContactList& wc, const PlanarWall& w,
     const std::uint32_t m = mat[i] * nmat + wmat;
     const ContactCoef cf{ckn[m], ckt[m], ccn[m], cct[m], cmu[m]};
     double s0 = sx[c], s1 = sy[c], s2 = sz[c];
-    const ContactForce f = hertz_mindlin<F, R, D>(nx, ny, nz, delta, vx[i] - wvx, vy[i] - wvy,
-                                                  vz[i] - wvz, wrx, wry, wrz, rad[i], m_star,
-                                                  cf, dt, s0, s1, s2);
+    const ContactForce f =
+        hertz_mindlin<F, R, D>(nx, ny, nz, delta, vx[i] - wvx, vy[i] - wvy, vz[i] - wvz, wrx, wry,
+                               wrz, rad[i], m_star, cf, dt, s0, s1, s2);
     sx[c] = s0;
     sy[c] = s1;
     sz[c] = s2;
@@ -199,8 +199,8 @@ template <bool F, bool R, bool D>
 void wall_kernel_impl(Simulation& s) {
   WallContactList& wc = s.wall_contacts_;
   for (std::size_t w = 0; w < s.walls.size(); ++w)
-    wall_loop<F, R, D>(s.p_, wc, s.walls[w], wc.wall_begin[w], wc.wall_begin[w + 1],
-                       s.coef_table_, s.params.dt);
+    wall_loop<F, R, D>(s.p_, wc, s.walls[w], wc.wall_begin[w], wc.wall_begin[w + 1], s.coef_table_,
+                       s.params.dt);
 #pragma omp barrier
 }
 
@@ -301,7 +301,7 @@ void Simulation::gather_forces() {
       p_.tz[q] = rb(2, 0) * t[0] + rb(2, 1) * t[1] + rb(2, 2) * t[2];
     }
   }
-  mark_phase(Phase::Periodic);
+  if (p_.n_ghost > 0) mark_phase(Phase::Periodic);
   const bool has_ghosts = p_.n_ghost > 0;
   const WallContactList& wc = wall_contacts_;
 #pragma omp for schedule(static)
@@ -374,6 +374,7 @@ void Simulation::half_kick(bool barrier) {
       p_.vy[q] += h * (f[1] * im + gy);
       p_.vz[q] += h * (f[2] * im + gz);
     }
+    if (p_.flags[q] & kOnAxis) p_.vx[q] = p_.vy[q] = 0.0;
     p_.wx[q] += h * t[0] * ii;
     p_.wy[q] += h * t[1] * ii;
     p_.wz[q] += h * t[2] * ii;

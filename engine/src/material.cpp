@@ -1,5 +1,6 @@
 #include "dem/material.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -65,7 +66,16 @@ void MaterialTable::finalize() {
         c.e_star = 1.0 / ce;
         c.g_star = 1.0 / cg;
       }
-      c.damping_ratio = damping_ratio_from_restitution(c.restitution);
+      // The inversion integrates an ODE many times: once per distinct restitution, and
+      // never for two rigid bodies, which do not interact.
+      if (c.e_star > 0.0) {
+        auto it = std::find_if(pairs_.begin(), pairs_.begin() + (a * n + b), [&](const auto& o) {
+          return o.e_star > 0.0 && o.restitution == c.restitution;
+        });
+        c.damping_ratio = it != pairs_.begin() + (a * n + b)
+                              ? it->damping_ratio
+                              : damping_ratio_from_restitution(c.restitution);
+      }
       c.kn = 4.0 / 3.0 * c.e_star;
       c.kt = 8.0 * c.g_star;
       c.cn = c.damping_ratio * std::sqrt(2.0 * c.e_star);

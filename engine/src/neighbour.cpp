@@ -178,11 +178,12 @@ void Simulation::rebuild() {
       p.inv_inertia[q] = p.inv_inertia[o];
       p.material[q] = p.material[o];
       p.id[q] = p.id[o];
+      p.flags[q] = p.flags[o];
       ++ghost_begin_[o + 1];
       ghost_list_.push_back(std::int32_t(q));
     }
     for (std::size_t q = 0; q < nr; ++q) ghost_begin_[q + 1] += ghost_begin_[q];
-#pragma omp parallel
+#pragma omp parallel num_threads(team_size())
     refresh_ghosts();
   } else {
     p.resize_ghosts(0);
@@ -192,10 +193,23 @@ void Simulation::rebuild() {
   // 5. Cell-linked lists over real particles and ghosts; pairs found from the real side.
   CellGrid g = make_grid(p, cutoff, nt);
   auto accept = [&](std::int32_t i, std::int32_t j) {
+    const std::int32_t o = std::size_t(j) < nr ? j : p.ghost_owner[j - nr];
+    const bool axis_i = p.flags[i] & kOnAxis, axis_o = p.flags[o] & kOnAxis;
+    if (axis_i != axis_o) return axis_i;  // the sphere on the axis comes first
     if (std::size_t(j) < nr) return p.id[i] < p.id[j];
-    const std::int32_t o = p.ghost_owner[j - nr];
     if (o == i) return img->canonical_self(p.ghost_image[j - nr]);
     return p.id[i] < p.id[o];
+  };
+  // A pair whose second sphere must not feel the reaction through the j-side gather:
+  // - a sphere and its own image half way round (2k = n): the one contact of the full
+  //   cylinder is already counted on the i side;
+  // - a sphere on the axis and an image of a neighbour: the neighbour feels the axis sphere
+  //   once, through the pair with its real self.
+  auto j_feels = [&](std::int32_t i, std::int32_t j) {
+    if (std::size_t(j) < nr) return true;
+    if (p.flags[i] & kOnAxis) return false;
+    const std::int32_t k = p.ghost_image[j - nr];
+    return !(p.ghost_owner[j - nr] == i && 2 * k == img->n);
   };
   auto for_each_neighbour = [&](std::int32_t i, auto&& fn) {
     const int cx = g.coord(p.x[i], 0), cy = g.coord(p.y[i], 1), cz = g.coord(p.z[i], 2);
@@ -213,7 +227,7 @@ void Simulation::rebuild() {
         }
   };
   pairs_.i_begin.assign(nr + 1, 0);
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for num_threads(team_size()) schedule(dynamic, 256)
   for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(nr); ++i) {
     std::int32_t count = 0;
     for_each_neighbour(std::int32_t(i), [&](std::int32_t) { ++count; });
@@ -222,7 +236,7 @@ void Simulation::rebuild() {
   for (std::size_t q = 0; q < nr; ++q) pairs_.i_begin[q + 1] += pairs_.i_begin[q];
   const std::size_t np = pairs_.i_begin[nr];
   pairs_.resize(np);
-#pragma omp parallel for schedule(dynamic, 256)
+#pragma omp parallel for num_threads(team_size()) schedule(dynamic, 256)
   for (std::ptrdiff_t i = 0; i < std::ptrdiff_t(nr); ++i) {
     std::int32_t at = pairs_.i_begin[i];
     for_each_neighbour(std::int32_t(i), [&](std::int32_t j) {
@@ -233,7 +247,7 @@ void Simulation::rebuild() {
   }
 
   // 6. History merge by key: one sorted table, a binary search per new pair.
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for num_threads(team_size()) schedule(static)
   for (std::ptrdiff_t k = 0; k < std::ptrdiff_t(np); ++k) {
     const std::int32_t i = pairs_.i[k], j = pairs_.j[k];
     ContactKey key{p.id[i], p.id[j], 0};
@@ -248,12 +262,14 @@ void Simulation::rebuild() {
 
   // 7. The j-side index for the gather, in pair order.
   pairs_.j_begin.assign(nt + 1, 0);
-  for (std::size_t k = 0; k < np; ++k) ++pairs_.j_begin[pairs_.j[k] + 1];
+  for (std::size_t k = 0; k < np; ++k)
+    if (j_feels(pairs_.i[k], pairs_.j[k])) ++pairs_.j_begin[pairs_.j[k] + 1];
   for (std::size_t q = 0; q < nt; ++q) pairs_.j_begin[q + 1] += pairs_.j_begin[q];
-  pairs_.j_index.resize(np);
+  pairs_.j_index.resize(pairs_.j_begin[nt]);
   {
     std::vector<std::int32_t> fill(pairs_.j_begin.begin(), pairs_.j_begin.end() - 1);
-    for (std::size_t k = 0; k < np; ++k) pairs_.j_index[fill[pairs_.j[k]]++] = std::int32_t(k);
+    for (std::size_t k = 0; k < np; ++k)
+      if (j_feels(pairs_.i[k], pairs_.j[k])) pairs_.j_index[fill[pairs_.j[k]]++] = std::int32_t(k);
   }
 
   // 8. Wall candidates (grouped by wall) and their history, keyed by (id, wall).

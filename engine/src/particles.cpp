@@ -17,7 +17,7 @@ template <class F>
 void for_each_full_array(ParticleStore& p, F&& f) {
   f(p.x), f(p.y), f(p.z), f(p.vx), f(p.vy), f(p.vz), f(p.wx), f(p.wy), f(p.wz);
   f(p.fx), f(p.fy), f(p.fz), f(p.tx), f(p.ty), f(p.tz);
-  f(p.radius), f(p.inv_mass), f(p.inv_inertia), f(p.material), f(p.id);
+  f(p.radius), f(p.inv_mass), f(p.inv_inertia), f(p.material), f(p.id), f(p.flags);
 }
 template <class F>
 void for_each_real_array(ParticleStore& p, F&& f) {

@@ -38,6 +38,7 @@ std::size_t Simulation::add_particle(std::uint64_t id, const Vec3& pos, double r
   p_.radius[q] = radius;
   p_.material[q] = material;
   p_.id[q] = id;
+  p_.flags[q] = 0;
   p_.inv_mass[q] = p_.inv_inertia[q] = 0.0;
   return q;
 }
@@ -88,8 +89,8 @@ void Simulation::initialise() {
     coef_[k] = ContactCoef{c.kn, c.kt, c.cn, c.ct, c.friction};
   }
   coef_table_.nmat = static_cast<std::uint32_t>(materials.size());
-  for (auto* v : {&coef_table_.kn, &coef_table_.kt, &coef_table_.cn, &coef_table_.ct,
-                  &coef_table_.mu})
+  for (auto* v :
+       {&coef_table_.kn, &coef_table_.kt, &coef_table_.cn, &coef_table_.ct, &coef_table_.mu})
     v->clear();
   for (const ContactCoef& c : coef_) {
     coef_table_.kn.push_back(c.kn);
@@ -128,10 +129,9 @@ double Simulation::hertz_contact_duration(double v) const {
   std::size_t qmin = 0;
   for (std::size_t q = 1; q < p_.n_real; ++q)
     if (p_.radius[q] < p_.radius[qmin]) qmin = q;
-  MaterialTable t = materials;
-  t.finalize();
   const Material& m = materials[p_.material[qmin]];
-  const double e_star = t.pair(p_.material[qmin], p_.material[qmin]).e_star;
+  // E* of two spheres of this material (as MaterialTable::finalize computes it).
+  const double e_star = m.youngs_modulus / (2.0 * (1.0 - m.poisson_ratio * m.poisson_ratio));
   const double r = p_.radius[qmin];
   const double mass = m.scaled_density() * 4.0 / 3.0 * std::numbers::pi * r * r * r;
   const double m_star = 0.5 * mass, r_star = 0.5 * r;
@@ -145,6 +145,12 @@ void Simulation::mark_phase(Phase ph) {
     timers_.add(ph, std::chrono::duration<double>(now - mark_).count());
     mark_ = now;
   }
+}
+
+int Simulation::team_size() const {
+  const std::size_t per = std::size_t(std::max(1, params.min_particles_per_thread));
+  const int want = int(std::max<std::size_t>(1, p_.n_real / per));
+  return std::min(want, omp_get_max_threads());
 }
 
 double Simulation::largest_displacement2() const {
@@ -166,21 +172,30 @@ void Simulation::forces_in_region() {
 }
 
 void Simulation::run_phase(Phase ph) {
-#pragma omp parallel
+#pragma omp parallel num_threads(team_size())
   {
     switch (ph) {
-      case Phase::Contact: pair_forces(); break;
-      case Phase::Walls: wall_forces(); break;
-      case Phase::Gather: gather_forces(); break;
-      case Phase::Integrate: half_kick(); break;
-      default: break;
+      case Phase::Contact:
+        pair_forces();
+        break;
+      case Phase::Walls:
+        wall_forces();
+        break;
+      case Phase::Gather:
+        gather_forces();
+        break;
+      case Phase::Integrate:
+        half_kick();
+        break;
+      default:
+        break;
     }
   }
 }
 
 void Simulation::compute_forces() {
   mark_ = PhaseTimers::clock::now();
-#pragma omp parallel
+#pragma omp parallel num_threads(team_size())
   forces_in_region();
   for (auto& c : contributors_) {
     ScopedPhase sp(timers_, c->phase());
@@ -190,9 +205,9 @@ void Simulation::compute_forces() {
 
 void Simulation::step() {
   if (!initialised_) initialise();
-  thread_max_.assign(std::size_t(omp_get_max_threads()) * kPad, 0.0);
+  thread_max_.assign(std::size_t(team_size()) * kPad, 0.0);
   mark_ = PhaseTimers::clock::now();
-#pragma omp parallel
+#pragma omp parallel num_threads(team_size())
   {
     kick_drift();
     mark_phase(Phase::Integrate);
@@ -212,7 +227,7 @@ void Simulation::step() {
   // contributor has to run in between).
   const bool kick_inside = contributors_.empty();
   mark_ = PhaseTimers::clock::now();
-#pragma omp parallel
+#pragma omp parallel num_threads(team_size())
   {
     if (!rebuilt && p_.n_ghost > 0) {
       refresh_ghosts();
@@ -230,7 +245,7 @@ void Simulation::step() {
       c->add_forces(*this);
     }
     mark_ = PhaseTimers::clock::now();
-#pragma omp parallel
+#pragma omp parallel num_threads(team_size())
     {
       half_kick();
       mark_phase(Phase::Integrate);
@@ -248,11 +263,26 @@ void Simulation::run(std::uint64_t steps) {
   for (std::uint64_t s = 0; s < steps; ++s) step();
 }
 
+double Simulation::particle_weight(std::size_t q) const {
+  return (p_.flags[q] & kOnAxis) && ghosts_ ? 1.0 / ghosts_->images().n : 1.0;
+}
+
+double Simulation::pair_weight(std::size_t k) const {
+  const std::int32_t i = pairs_.i[k], j = pairs_.j[k];
+  if (!ghosts_) return 1.0;
+  const int n = ghosts_->images().n;
+  if ((p_.flags[i] & kOnAxis) || (p_.flags[j] & kOnAxis)) return 1.0 / n;
+  if (std::size_t(j) < p_.n_real) return 1.0;
+  const std::size_t g = j - p_.n_real;
+  return p_.ghost_owner[g] == i && 2 * p_.ghost_image[g] == n ? 0.5 : 1.0;
+}
+
 double Simulation::kinetic_energy_translational() const {
   double e = 0.0;
   for (std::size_t q = 0; q < p_.n_real; ++q) {
     if (p_.inv_mass[q] <= 0.0) continue;
-    e += 0.5 / p_.inv_mass[q] * (p_.vx[q] * p_.vx[q] + p_.vy[q] * p_.vy[q] + p_.vz[q] * p_.vz[q]);
+    e += particle_weight(q) * 0.5 / p_.inv_mass[q] *
+         (p_.vx[q] * p_.vx[q] + p_.vy[q] * p_.vy[q] + p_.vz[q] * p_.vz[q]);
   }
   return e;
 }
@@ -261,8 +291,8 @@ double Simulation::kinetic_energy_rotational() const {
   double e = 0.0;
   for (std::size_t q = 0; q < p_.n_real; ++q) {
     if (p_.inv_inertia[q] <= 0.0) continue;
-    e +=
-        0.5 / p_.inv_inertia[q] * (p_.wx[q] * p_.wx[q] + p_.wy[q] * p_.wy[q] + p_.wz[q] * p_.wz[q]);
+    e += particle_weight(q) * 0.5 / p_.inv_inertia[q] *
+         (p_.wx[q] * p_.wx[q] + p_.wy[q] * p_.wy[q] + p_.wz[q] * p_.wz[q]);
   }
   return e;
 }
@@ -275,9 +305,9 @@ double Simulation::elastic_energy() const {
     const double dx = p_.x[i] - p_.x[j], dy = p_.y[i] - p_.y[j], dz = p_.z[i] - p_.z[j];
     const double ri = p_.radius[i], rj = p_.radius[j];
     const double delta = ri + rj - std::sqrt(dx * dx + dy * dy + dz * dz);
-    e += contact_elastic_energy(delta, ri * rj / (ri + rj),
-                                coef_[p_.material[i] * nm + p_.material[j]], pairs_.sx[k],
-                                pairs_.sy[k], pairs_.sz[k]);
+    e += pair_weight(k) * contact_elastic_energy(delta, ri * rj / (ri + rj),
+                                                 coef_[p_.material[i] * nm + p_.material[j]],
+                                                 pairs_.sx[k], pairs_.sy[k], pairs_.sz[k]);
   }
   const WallContactList& wc = wall_contacts_;
   for (std::size_t c = 0; c < wc.size(); ++c) {
@@ -285,20 +315,20 @@ double Simulation::elastic_energy() const {
     const std::int32_t i = wc.particle[c];
     const PlanarWall& w = walls[wc.wall[c]];
     const double dist = (Vec3(p_.x[i], p_.y[i], p_.z[i]) - w.point).dot(w.normal);
-    e += contact_elastic_energy(p_.radius[i] - dist, p_.radius[i],
-                                coef_[p_.material[i] * nm + w.material], wc.sx[c], wc.sy[c],
-                                wc.sz[c]);
+    e += particle_weight(i) * contact_elastic_energy(p_.radius[i] - dist, p_.radius[i],
+                                                     coef_[p_.material[i] * nm + w.material],
+                                                     wc.sx[c], wc.sy[c], wc.sz[c]);
   }
   return e;
 }
 
-std::size_t Simulation::contact_count() const {
-  std::size_t n = 0;
+double Simulation::contact_count() const {
+  double n = 0;
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     const std::int32_t i = pairs_.i[k], j = pairs_.j[k];
     const double dx = p_.x[i] - p_.x[j], dy = p_.y[i] - p_.y[j], dz = p_.z[i] - p_.z[j];
     const double rs = p_.radius[i] + p_.radius[j];
-    if (dx * dx + dy * dy + dz * dz < rs * rs) ++n;
+    if (dx * dx + dy * dy + dz * dz < rs * rs) n += pair_weight(k);
   }
   return n;
 }
@@ -310,9 +340,24 @@ Mat3 Simulation::contact_virial() const {
     const Vec3 l(p_.x[i] - p_.x[j], p_.y[i] - p_.y[j], p_.z[i] - p_.z[j]);
     const double rs = p_.radius[i] + p_.radius[j];
     if (l.squaredNorm() >= rs * rs) continue;
-    s += Vec3(pairs_.fx[k], pairs_.fy[k], pairs_.fz[k]) * l.transpose();
+    s += pair_weight(k) * Vec3(pairs_.fx[k], pairs_.fy[k], pairs_.fz[k]) * l.transpose();
   }
   return s;
+}
+
+double Simulation::wall_normal_stiffness(std::size_t wall) const {
+  const WallContactList& wc = wall_contacts_;
+  const PlanarWall& w = walls[wall];
+  double k = 0.0;
+  for (std::int32_t c = wc.wall_begin[wall]; c < wc.wall_begin[wall + 1]; ++c) {
+    const std::int32_t i = wc.particle[c];
+    const double dist = (Vec3(p_.x[i], p_.y[i], p_.z[i]) - w.point).dot(w.normal);
+    const double delta = p_.radius[i] - dist;
+    if (delta <= 0.0) continue;
+    const double e_star = materials.pair(p_.material[i], w.material).e_star;
+    k += 2.0 * e_star * std::sqrt(p_.radius[i] * delta);
+  }
+  return k;
 }
 
 double Simulation::wall_enclosed_volume() const {

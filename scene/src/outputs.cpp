@@ -66,7 +66,9 @@ double mean_stress(const Simulation& sim) {
 
 double contacts_per_particle(const Simulation& sim) {
   const std::size_t n = sim.particles().size();
-  return n ? 2.0 * double(sim.contact_count()) / double(n) : 0.0;
+  double weight = 0.0;  // spheres on a wedge's axis count 1/n
+  for (std::size_t q = 0; q < n; ++q) weight += sim.particle_weight(q);
+  return n ? 2.0 * sim.contact_count() / weight : 0.0;
 }
 
 void prepare_output_dir(const std::string& dir, bool overwrite) {
@@ -114,7 +116,7 @@ Outputs::~Outputs() {
 
 void Outputs::write_timeseries_row(const Simulation& sim) {
   if (!ts_) return;
-  std::fprintf(ts_, "%llu,%.10e,%.10e,%.10e,%.10e,%zu",
+  std::fprintf(ts_, "%llu,%.10e,%.10e,%.10e,%.10e,%.1f",
                static_cast<unsigned long long>(sim.counters().step), sim.counters().time,
                sim.kinetic_energy_translational(), sim.kinetic_energy_rotational(),
                sim.elastic_energy(), sim.contact_count());

@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <limits>
 
+#include "dem/boundaries/periodic_wedge.hpp"
+#include "dem/boundaries/platens.hpp"
 #include "dem/scene/particle_file.hpp"
 #include "dem/scene/toml_reader.hpp"
 
@@ -166,6 +168,75 @@ void read_walls(const TableReader& top, Simulation& sim) {
   }
 }
 
+// [periodic]: circumferential periodic wedge; [radial_walls]: its rigid alternative.
+void read_wedge(const TableReader& top, Simulation& sim) {
+  if (top.has("periodic") && top.has("radial_walls"))
+    top.fail("radial_walls", "a scene has either [periodic] or [radial_walls], not both");
+  if (top.has("periodic")) {
+    const TableReader t = top.table("periodic");
+    const std::int64_t n = t.integer("sectors");
+    t.require(n >= 3, "sectors",
+              "must be >= 3 (the wedge is 360/sectors degrees); leave "
+              "[periodic] out for the full cylinder");
+    const double tol = t.number_or("axis_tolerance", 1e-9);
+    t.require(tol >= 0.0, "axis_tolerance", "must be >= 0");
+    t.finish();
+    auto wedge = std::make_unique<boundaries::PeriodicWedge>(int(n));
+    wedge->mark_axis_spheres(sim.particles(), tol);
+    sim.set_ghost_source(std::move(wedge));
+  }
+  if (top.has("radial_walls")) {
+    const TableReader t = top.table("radial_walls");
+    const std::int64_t n = t.integer("sectors");
+    t.require(n >= 3, "sectors", "must be >= 3");
+    const std::string mname = t.string("material");
+    t.require(sim.materials.has(mname), "material", "unknown material '" + mname + "'");
+    t.finish();
+    boundaries::add_radial_walls(sim, int(n), sim.materials.index_of(mname));
+  }
+}
+
+std::size_t wall_index(const TableReader& t, const Simulation& sim, const std::string& key) {
+  const std::string name = t.string(key);
+  for (std::size_t w = 0; w < sim.walls.size(); ++w)
+    if (sim.walls[w].name == name) return w;
+  t.fail(key, "no [[wall]] named '" + name + "'");
+}
+
+// [[platen]]: strain or stress (servo) control of a named wall.
+void read_platens(const TableReader& top, Simulation& sim) {
+  const auto platens = top.tables("platen");
+  std::size_t strain_count = 0;
+  for (const auto& t : platens)
+    if (t.has("mode") && t.raw("mode").is_string() && t.raw("mode").as_string().str == "strain")
+      ++strain_count;
+  for (const auto& t : platens) {
+    const std::size_t w = wall_index(t, sim, "wall");
+    const std::string mode = t.string("mode");
+    if (mode == "strain") {
+      const double rate = t.number("axial_strain_rate");
+      t.require(rate != 0.0, "axial_strain_rate", "must not be zero");
+      const double h0 = t.number("reference_height");
+      t.require(h0 > 0.0, "reference_height", "must be positive");
+      t.finish();
+      boundaries::set_platen_strain_rate(sim, w, rate, h0, 1.0 / double(strain_count));
+    } else if (mode == "servo") {
+      const double stress = t.number("stress");
+      t.require(stress > 0.0, "stress", "must be positive (compression)");
+      const double area = t.number("area");
+      t.require(area > 0.0, "area", "must be positive");
+      const double gain = t.number_or("gain", 0.1);
+      t.require(gain > 0.0 && gain <= 1.0, "gain", "must be in (0, 1]");
+      const double vmax = t.number("max_velocity");
+      t.require(vmax > 0.0, "max_velocity", "must be positive");
+      t.finish();
+      sim.add_step_hook(std::make_shared<boundaries::ServoPlaten>(w, stress, area, gain, vmax));
+    } else {
+      t.fail("mode", "expected \"strain\" or \"servo\", got \"" + mode + "\"");
+    }
+  }
+}
+
 }  // namespace
 
 std::unique_ptr<Scene> load_scene(const std::string& path) {
@@ -187,6 +258,8 @@ std::unique_ptr<Scene> load_scene(const std::string& path) {
   read_contact(top, sim);
   read_particles(top, dir, sim);
   read_walls(top, sim);
+  read_wedge(top, sim);
+  read_platens(top, sim);
 
   const TableReader s = top.table("simulation");
   const std::int64_t steps = s.integer("steps");

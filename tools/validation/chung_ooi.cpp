@@ -10,16 +10,19 @@
 //   test1_2_summary.csv   peak force, largest overlap and duration against Hertz
 //   test3.csv             measured vs input coefficient of restitution
 //   test4.csv             oblique impact: e_t, rebound spin and angle vs incidence
+//   test4_ref_angles.csv  the same at the paper's angles 5, 10, ..., 85 degrees
 //   test6.csv             spinning sphere on a plane: beta and normalised rebound angle
 //   test7.csv             two spheres with opposite spins
 //
 // Every impact is one Simulation with one sphere and a rigid plane (or two spheres) that
 // start a few time steps apart; it runs until the overlap has opened again.
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -323,13 +326,17 @@ void restitution_test(const std::filesystem::path& out) {
 
 // ---- Test 4: oblique impacts at constant speed ------------------------------------------
 
-void oblique_test(const std::filesystem::path& out) {
+/// Runs the oblique impact at each incidence angle [deg] into one CSV; returns the largest
+/// deviations from the gross-sliding limits between 40 and 85 degrees (relative for e_t and
+/// the spin, in degrees for the rebound angle).
+std::array<double, 3> oblique_impacts(const std::filesystem::path& path,
+                                      const std::vector<int>& angles) {
   const double E = 3.8e11, nu = 0.23, rho = 4000, r = 0.0025, v = 3.9, e = 0.98, mu = 0.092;
-  Csv csv(out / "test4.csv",
+  Csv csv(path,
           "theta_deg,vt_in,vn_in,vt_out,vn_out,omega_y,e_t,omega_mag,rebound_angle_deg,e_n,"
           "e_t_lim,omega_lim,rebound_angle_lim_deg,gross_sliding,contact_steps");
-  double worst[3] = {0, 0, 0};
-  for (int a = 2; a <= 88; a += 2) {
+  std::array<double, 3> worst = {0, 0, 0};
+  for (int a : angles) {
     const double th = a * kPi / 180.0;
     Impact c;
     c.solid = {"Al oxide", E, nu, rho};
@@ -358,6 +365,16 @@ void oblique_test(const std::filesystem::path& out) {
       worst[2] = std::max(worst[2], std::abs(phi - phi_lim));
     }
   }
+  return worst;
+}
+
+void oblique_test(const std::filesystem::path& out) {
+  std::vector<int> grid, ref;
+  for (int a = 2; a <= 88; a += 2) grid.push_back(a);
+  // The incidence angles of the paper's simulations (its digitised curves).
+  for (int a = 5; a <= 85; a += 5) ref.push_back(a);
+  const auto worst = oblique_impacts(out / "test4.csv", grid);
+  oblique_impacts(out / "test4_ref_angles.csv", ref);
   std::printf(
       "test 4 (40-85 deg vs gross sliding): e_t %.2e, omega %.2e (relative), "
       "angle %.3f deg\n",
@@ -376,6 +393,7 @@ void spin_test(const std::filesystem::path& out) {
           "omega_in,vy_out,vz_out,omega_x_out,beta,x_beta,beta_sliding_limit,beta_limit,"
           "norm_incident_angle,norm_rebound_angle,norm_rebound_sliding_limit,"
           "norm_rebound_sticking_limit,e_n,contact_steps");
+  double worst = 0.0;
   for (double w : kSpins) {
     Impact c;
     c.solid = {"Al alloy", 7.0e10, 0.33, 2700};
@@ -391,10 +409,11 @@ void spin_test(const std::filesystem::path& out) {
     const double x = 3.5 * mu * (1 + e) * vn / (r * w);
     const double nia = r * w / vn;
     const double nra = vc_out / o.v1.z();
+    if (x < 1.0) worst = std::max(worst, std::abs(beta - (x - 1.0)));
     csv.row({w, o.v1.y(), o.v1.z(), o.w1.x(), beta, x, x - 1.0, std::min(x - 1.0, e), nia, nra,
              (nia - 3.5 * mu * (1 + e)) / e, -nia, o.v1.z() / vn, double(o.contact_steps)});
   }
-  std::printf("test 6: %zu spins\n", kSpins.size());
+  std::printf("test 6: largest |beta - sliding limit| where x < 1 (gross sliding): %.3f\n", worst);
 }
 
 // ---- Test 7: two spheres with opposite spins ---------------------------------------------

@@ -7,8 +7,9 @@
 //   Tangential (Mindlin no-slip, history): k_t = 8 G* sqrt(R* delta); the spring s is the
 //     accumulated tangential displacement, kept in the current tangent plane (projected and
 //     rescaled to its length each step, as LAMMPS' "mindlin"), F_t = -k_t s - gamma_t v_t;
-//   Coulomb: |F_t| <= mu F_n; when it slides F_t is scaled onto the cap and the spring is
-//     truncated to match: s = -(F_t + gamma_t v_t)/k_t.
+//   Coulomb: when |k_t s| > mu F_n the contact slides: the spring is truncated so that
+//     |k_t s| = mu F_n and F_t = -k_t s (no damping while sliding); when it sticks,
+//     F_t = -k_t s - gamma_t v_t, capped at mu F_n.
 //   Damping: see restitution.hpp.
 #pragma once
 #include <cmath>
@@ -84,30 +85,35 @@ inline ContactForce hertz_mindlin(double nx, double ny, double nz, double delta,
     px = px * rescale + vtx * dt;
     py = py * rescale + vty * dt;
     pz = pz * rescale + vtz * dt;
+    // Coulomb on the spring force: when it exceeds mu F_n the contact slides, the spring is
+    // truncated onto the cap (s scaled with the force) and no damping acts (as LIGGGHTS).
+    // Truncating with the damping included instead (LAMMPS) lets a large early damping
+    // force leave the spring pointing along the slip, and friction then drives the slip.
     const double kt = c.kt * a;
     double ftx = -kt * px, fty = -kt * py, ftz = -kt * pz;
-    double gt = 0.0;
+    const double fs2 = ftx * ftx + fty * fty + ftz * ftz;
+    const double fcrit = c.mu * fn;
+    const bool slide = fs2 > fcrit * fcrit;
+    const double sc = slide ? fcrit / std::sqrt(fs2) : 1.0;
+    ftx *= sc;
+    fty *= sc;
+    ftz *= sc;
     if constexpr (Damping) {
-      gt = c.ct * sqrt_ma;
+      // Sticking: spring plus damping, the total still capped at mu F_n.
+      const double gt = slide ? 0.0 : c.ct * sqrt_ma;
       ftx -= gt * vtx;
       fty -= gt * vty;
       ftz -= gt * vtz;
+      const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
+      const double cap = ft2 > fcrit * fcrit ? fcrit / std::sqrt(ft2) : 1.0;
+      ftx *= cap;
+      fty *= cap;
+      ftz *= cap;
     }
-    const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
-    const double fcrit = c.mu * fn;
-    const bool slide = ft2 > fcrit * fcrit;
-    const double scale = slide ? fcrit / std::sqrt(ft2) : 1.0;
-    ftx *= scale;
-    fty *= scale;
-    ftz *= scale;
-    const double inv_kt = kt > 0.0 ? 1.0 / kt : 0.0;
-    // Spring truncated on the Coulomb cap; reset when the contact is open.
-    const double qx = slide ? -(ftx + gt * vtx) * inv_kt : px;
-    const double qy = slide ? -(fty + gt * vty) * inv_kt : py;
-    const double qz = slide ? -(ftz + gt * vtz) * inv_kt : pz;
-    sx = touching ? qx : 0.0;
-    sy = touching ? qy : 0.0;
-    sz = touching ? qz : 0.0;
+    // The spring, truncated on the cap when sliding; reset when the contact is open.
+    sx = touching ? px * sc : 0.0;
+    sy = touching ? py * sc : 0.0;
+    sz = touching ? pz * sc : 0.0;
     out.fx += ftx;
     out.fy += fty;
     out.fz += ftz;

@@ -11,6 +11,14 @@
 
 namespace dem {
 
+enum ParticleFlag : std::uint8_t {
+  /// A sphere centred on the axis of a periodic wedge: it is its own image, cannot move in
+  /// x-y (Cui et al. 2007, "Implementation of periodic boundaries"), has no ghosts, and is
+  /// always the first sphere of its pairs so that it feels every image of its neighbours
+  /// while each neighbour feels it once.
+  kOnAxis = 1,
+};
+
 struct ParticleStore {
   // Kinematics (real + ghost).
   Array<double> x, y, z;
@@ -24,7 +32,8 @@ struct ParticleStore {
   Array<double> inv_mass;     // 0 for a particle that does not move
   Array<double> inv_inertia;  // 0 for a particle that does not rotate
   Array<std::uint32_t> material;
-  Array<std::uint64_t> id;  // stable id: names a particle in dumps, history and analysis
+  Array<std::uint64_t> id;    // stable id: names a particle in dumps, history and analysis
+  Array<std::uint8_t> flags;  // ParticleFlag bits
   // Real particles only.
   Array<double> rotx, roty, rotz;  // accumulated rotation vector, integral of spin dt
   Array<double> x0, y0, z0;        // positions at the last neighbour build (skin check)

@@ -47,6 +47,9 @@ struct SimulationParams {
   int reorder_every = 1;        // reorder along a space-filling curve every N rebuilds (0: never)
   double local_damping = 0.0;   // Cundall's non-viscous local damping coefficient (0: off)
   double global_damping = 0.0;  // viscous global damping rate [1/s] (0: off)
+  // Threads are used only with at least this many spheres each: for a small scene the
+  // fork and barrier costs exceed the work (results are the same either way).
+  int min_particles_per_thread = 1000;
 };
 
 struct RunCounters {
@@ -112,11 +115,20 @@ class Simulation {
   // ---- measurements (not in the hot path) ---------------------------------------------
   double kinetic_energy_translational() const;
   double kinetic_energy_rotational() const;
-  double elastic_energy() const;      // sphere–sphere and sphere–wall contacts
-  std::size_t contact_count() const;  // touching sphere–sphere pairs (each once)
+  double elastic_energy() const;  // sphere–sphere and sphere–wall contacts
+  /// Touching sphere–sphere contacts per wedge, weighted as pair_weight() says.
+  double contact_count() const;
+  /// How much of a pair belongs to this domain: 1, except in a periodic wedge of n sectors
+  /// 1/2 for a sphere and its own image half way round (one contact per two copies of the
+  /// full cylinder) and 1/n for a pair with a sphere on the axis (shared by n wedges).
+  double pair_weight(std::size_t k) const;
+  /// 1, or 1/n for a sphere on the axis of an n-sector wedge (shared by n wedges).
+  double particle_weight(std::size_t q) const;
   /// Sum over touching sphere–sphere contacts of f (x) l (force on i, branch l = x_i - x_j),
   /// so that sigma = this / V is the Love–Weber stress, compression positive.
   Mat3 contact_virial() const;
+  /// Sum over the wall's touching contacts of dF_n/d(delta) = 2 E* sqrt(R* delta).
+  double wall_normal_stiffness(std::size_t wall) const;
   /// Volume that the walls enclose when six walls form an axis-aligned box; 0 otherwise.
   double wall_enclosed_volume() const;
   /// Pair index range of real particle p in the i-side CSR.
@@ -136,6 +148,7 @@ class Simulation {
   void forces_in_region();
   void mark_phase(Phase p);  // master: adds the time since the last mark to phase p
   double largest_displacement2() const;
+  int team_size() const;
   bool need_rebuild(double max_disp2) const;
 
   ParticleStore p_;

@@ -32,9 +32,7 @@ struct PlanarWall {
 
   double moved_since_build = 0.0;  // path length since the last neighbour rebuild
 
-  bool bounded() const {
-    return u_min > -kInf || u_max < kInf || v_min > -kInf || v_max < kInf;
-  }
+  bool bounded() const { return u_min > -kInf || u_max < kInf || v_min > -kInf || v_max < kInf; }
   /// Completes u_axis/v_axis orthogonal to the normal (if they are not) and normalises.
   void normalise();
 };
