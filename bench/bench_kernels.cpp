@@ -55,4 +55,22 @@ BENCHMARK(BM_FullStep)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond)->UseRealTi
 
 }  // namespace
 
+namespace {
+// The pair kernel after the half kick (mode 1), the gather (2) or both (3): in isolation it
+// scales with threads, after a phase that writes the particle arrays it does not
+// (docs/performance.md, "Why 2 threads do not help yet").
+void BM_Pairs(benchmark::State& st) {
+  auto sc = peer_scene(int(st.range(0)));
+  const int mode = int(st.range(1));
+  for (auto _ : st) {
+    if (mode & 1) sc->sim.run_phase(dem::Phase::Integrate);
+    if (mode & 2) sc->sim.run_phase(dem::Phase::Gather);
+    sc->sim.run_phase(dem::Phase::Contact);
+  }
+}
+BENCHMARK(BM_Pairs)
+    ->ArgsProduct({{1, 2}, {0, 1, 2, 3}})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+}  // namespace
 BENCHMARK_MAIN();
