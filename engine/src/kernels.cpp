@@ -11,6 +11,21 @@
 
 namespace dem {
 
+// The share of the calling thread in a static partition of n items (as `omp for
+// schedule(static)` without a chunk: the first n % T threads get one more).
+std::pair<std::ptrdiff_t, std::ptrdiff_t> static_share(std::ptrdiff_t n) {
+  const std::ptrdiff_t t = omp_get_thread_num(), T = omp_get_num_threads();
+  const std::ptrdiff_t q = n / T, r = n % T;
+  const std::ptrdiff_t begin = t * q + std::min(t, r);
+  return {begin, begin + q + (t < r ? 1 : 0)};
+}
+
+// The pairs whose first sphere is in the calling thread's static share of the spheres.
+std::pair<std::ptrdiff_t, std::ptrdiff_t> own_pair_range(const PairList& pl, std::size_t nr) {
+  const auto [a, b] = static_share(std::ptrdiff_t(nr));
+  return {pl.i_begin[a], pl.i_begin[b]};
+}
+
 // The pair loop. Multi: the coefficients are gathered per pair from the SoA table
 // (row-major by material pair); otherwise they are loop invariants (one material), kept in
 // scalars so that the loop vectorises.
@@ -51,8 +66,11 @@ void pair_loop(const ParticleStore& p, PairList& pl, double dt, const CoefTable&
   const double* __restrict cmu = t.mu.data();
   const double kn0 = t.kn[0], kt0 = t.kt[0], cn0 = t.cn[0], ct0 = t.ct[0], mu0 = t.mu[0];
 
-#pragma omp for simd schedule(static)
-  for (std::ptrdiff_t k = 0; k < np; ++k) {
+  // Each thread takes the pairs of the spheres it owns in the per-sphere loops (the static
+  // partition of omp for): the kinematics it reads were written by its own core.
+  const auto [k_begin, k_end] = own_pair_range(pl, p.n_real);
+#pragma omp simd
+  for (std::ptrdiff_t k = k_begin; k < k_end; ++k) {
     const std::int32_t i = pi[k], j = pj[k];
     const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
     const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
@@ -105,6 +123,8 @@ void pair_loop(const ParticleStore& p, PairList& pl, double dt, const CoefTable&
       tjz[k] = -arm_j * cz;
     }
   }
+  (void)np;
+#pragma omp barrier
 }
 
 template <bool F, bool R, bool D>
