@@ -2,3 +2,4 @@
 add_executable(bench_kernels bench_kernels.cpp)
 target_link_libraries(bench_kernels PRIVATE dem_scene benchmark::benchmark dem_options)
 target_compile_definitions(bench_kernels PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+include(${CMAKE_CURRENT_SOURCE_DIR}/membrane_bench.cmake OPTIONAL)

@@ -12,3 +12,4 @@ endfunction()
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/engine_tests.cmake)
 include(${CMAKE_CURRENT_SOURCE_DIR}/dumpfile_tests.cmake OPTIONAL)
+include(${CMAKE_CURRENT_SOURCE_DIR}/membrane_tests.cmake OPTIONAL)

@@ -1,5 +1,6 @@
 // Helpers shared by the engine tests: materials and small programmatic scenes.
 #pragma once
+#include <numbers>
 #include <random>
 
 #include "dem/simulation.hpp"
@@ -67,6 +68,40 @@ inline void add_box_walls(Simulation& s, std::uint32_t mat, const Vec3& L) {
       w.material = mat;
       s.walls.push_back(w);
     }
+}
+
+struct Sphere {
+  Vec3 x, v, w;
+  double r;
+};
+
+// Spheres in the wedge of n sectors (slight overlaps with each other and with images allowed,
+// so contacts exist from the start), optionally one on the axis; and a rigid-body spin about z.
+inline std::vector<Sphere> wedge_spheres(int n, int count, unsigned seed, bool on_axis, double spin,
+                                         double min_gap = 0.97, double R = 0.02, double H = 0.03) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(0, 1);
+  const double theta = 2 * std::numbers::pi / n;
+  std::vector<Sphere> out;
+  auto fits = [&](const Vec3& x, double r) {
+    for (const auto& s : out)
+      for (int k = 0; k < n; ++k) {
+        const Vec3 y = rotation_z(k * theta) * s.x;
+        if ((x - y).norm() < min_gap * (r + s.r)) return false;
+      }
+    return true;
+  };
+  if (on_axis) out.push_back({Vec3(0, 0, 0.01), Vec3(0, 0, -0.01), Vec3(0, 0, 0.3), 0.0022});
+  for (int tries = 0; int(out.size()) < count && tries < 200000; ++tries) {
+    const double r = 0.0015 + 0.001 * u(rng);
+    const double rho = R * std::sqrt(u(rng)), phi = theta * u(rng);
+    const Vec3 x(rho * std::cos(phi), rho * std::sin(phi), r + (H - 2 * r) * u(rng));
+    if (!fits(x, r)) continue;
+    const Vec3 v =
+        0.02 * Vec3(2 * u(rng) - 1, 2 * u(rng) - 1, 2 * u(rng) - 1) + spin * Vec3(-x.y(), x.x(), 0);
+    out.push_back({x, v, 5.0 * Vec3(2 * u(rng) - 1, 2 * u(rng) - 1, 2 * u(rng) - 1), r});
+  }
+  return out;
 }
 
 }  // namespace dem::test

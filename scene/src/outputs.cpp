@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "dem/membrane/membrane.hpp"
 #include "dem/scene/toml_reader.hpp"
 
 namespace dem::scene {
@@ -80,14 +81,15 @@ void prepare_output_dir(const std::string& dir, bool overwrite) {
                        ": output folder exists and is not empty; choose another --out "
                        "or pass --overwrite");
     if (overwrite)
-      for (const char* f : {"timeseries.csv", "dump.bin", "summary.json"})
+      for (const char* f : {"timeseries.csv", "dump.bin", "summary.json", "membrane.csv"})
         fs::remove(fs::path(dir) / f, ec);
   }
   fs::create_directories(dir, ec);
   if (ec) throw InputError(dir + ": cannot create output folder: " + ec.message());
 }
 
-Outputs::Outputs(const Scene& scene, std::string dir) : cfg_(scene.output), dir_(std::move(dir)) {
+Outputs::Outputs(const Scene& scene, std::string dir)
+    : cfg_(scene.output), dir_(std::move(dir)), membrane_(scene.membrane) {
   const Simulation& sim = scene.sim;
   if (cfg_.timeseries_interval > 0) {
     const std::string path = (fs::path(dir_) / "timeseries.csv").string();
@@ -97,6 +99,10 @@ Outputs::Outputs(const Scene& scene, std::string dir) : cfg_(scene.output), dir_
                  "step,time_s,kinetic_translational_J,kinetic_rotational_J,elastic_J,contacts");
     for (const auto& w : sim.walls)
       std::fprintf(ts_, ",%s_fx_N,%s_fy_N,%s_fz_N", w.name.c_str(), w.name.c_str(), w.name.c_str());
+    if (membrane_)
+      std::fprintf(ts_,
+                   ",membrane_spheres,membrane_coverage_error,membrane_force_N,"
+                   "radial_stress_Pa,confining_pressure_Pa");
     std::fprintf(ts_, "\n");
   }
   if (cfg_.dump_interval > 0) {
@@ -122,6 +128,10 @@ void Outputs::write_timeseries_row(const Simulation& sim) {
                sim.elastic_energy(), sim.contact_count());
   for (const auto& w : sim.walls)
     std::fprintf(ts_, ",%.10e,%.10e,%.10e", w.force.x(), w.force.y(), w.force.z());
+  if (membrane_)
+    std::fprintf(ts_, ",%zu,%.3e,%.10e,%.10e,%.10e", membrane_->sphere_count(),
+                 membrane_->last_update().coverage_error, membrane_->total_force(),
+                 membrane_->radial_stress(sim), membrane_->params().pressure);
   std::fprintf(ts_, "\n");
   std::fflush(ts_);
 }
@@ -134,13 +144,36 @@ void Outputs::write_frame(const Simulation& sim) {
 
 void Outputs::maybe_write(const Simulation& sim) {
   const std::uint64_t s = sim.counters().step;
+  if (membrane_ && membrane_->history().size() > logged_) write_membrane_log();
   if (cfg_.timeseries_interval > 0 && s % cfg_.timeseries_interval == 0) write_timeseries_row(sim);
   if (cfg_.dump_interval > 0 && s % cfg_.dump_interval == 0) write_frame(sim);
+}
+
+void Outputs::write_membrane_log() {
+  if (!membrane_) return;
+  const auto& h = membrane_->history();
+  if (!log_) {
+    const std::string path = (fs::path(dir_) / "membrane.csv").string();
+    log_ = std::fopen(path.c_str(), "w");
+    if (!log_) throw InputError(path + ": cannot create");
+    std::fprintf(log_,
+                 "step,trigger,membrane_spheres,radius_m,coverage_error,"
+                 "radial_stress_before_Pa,confining_pressure_Pa\n");
+  }
+  for (; logged_ < h.size(); ++logged_) {
+    const auto& u = h[logged_];
+    std::fprintf(log_, "%llu,%s,%zu,%.10e,%.3e,%.10e,%.10e\n", (unsigned long long)u.step,
+                 u.trigger.c_str(), u.spheres, u.radius, u.coverage_error, u.radial_stress,
+                 membrane_->params().pressure);
+  }
+  std::fflush(log_);
 }
 
 void Outputs::close() {
   if (ts_) std::fclose(ts_);
   ts_ = nullptr;
+  if (log_) std::fclose(log_);
+  log_ = nullptr;
   if (dump_) dump_->close();
 }
 

@@ -6,6 +6,7 @@
 
 #include "dem/boundaries/periodic_wedge.hpp"
 #include "dem/boundaries/platens.hpp"
+#include "dem/membrane/membrane.hpp"
 #include "dem/scene/particle_file.hpp"
 #include "dem/scene/toml_reader.hpp"
 
@@ -203,6 +204,14 @@ std::size_t wall_index(const TableReader& t, const Simulation& sim, const std::s
   t.fail(key, "no [[wall]] named '" + name + "'");
 }
 
+std::size_t wall_index_or(const TableReader& t, const Simulation& sim, const std::string& key,
+                          const std::string& fallback) {
+  const std::string name = t.string_or(key, fallback);
+  for (std::size_t w = 0; w < sim.walls.size(); ++w)
+    if (sim.walls[w].name == name) return w;
+  t.fail(key, "no [[wall]] named '" + name + "' (the membrane spans the platens)");
+}
+
 // [[platen]]: strain or stress (servo) control of a named wall.
 void read_platens(const TableReader& top, Simulation& sim) {
   const auto platens = top.tables("platen");
@@ -237,6 +246,35 @@ void read_platens(const TableReader& top, Simulation& sim) {
   }
 }
 
+// [membrane]: the stress-controlled flexible membrane.
+void read_membrane(const TableReader& top, Scene& sc) {
+  if (!top.has("membrane")) return;
+  Simulation& sim = sc.sim;
+  const TableReader t = top.table("membrane");
+  membrane::MembraneParams p;
+  p.pressure = t.number("pressure");
+  t.require(p.pressure > 0.0, "pressure", "must be positive (the confining pressure, Pa)");
+  p.zone_thickness = t.number_or("zone_thickness", 0.0);
+  t.require(p.zone_thickness >= 0.0, "zone_thickness", "must be >= 0 (0: one diameter)");
+  p.outward_angle_deg = t.number_or("outward_angle_deg", 45.0);
+  t.require(p.outward_angle_deg > 0.0 && p.outward_angle_deg < 90.0, "outward_angle_deg",
+            "must be in (0, 90)");
+  p.displacement_limit = t.number_or("displacement_limit", 0.0);
+  t.require(p.displacement_limit >= 0.0, "displacement_limit", "must be >= 0");
+  p.stress_tolerance = t.number_or("stress_tolerance", 0.05);
+  t.require(p.stress_tolerance > 0.0, "stress_tolerance", "must be positive");
+  const std::int64_t check = t.integer_or("check_interval", 100);
+  t.require(check >= 0, "check_interval", "must be >= 0");
+  p.check_interval = std::uint64_t(check);
+  p.bottom_wall = wall_index_or(t, sim, "bottom_wall", "bottom");
+  p.top_wall = wall_index_or(t, sim, "top_wall", "top");
+  t.finish();
+  if (const GhostSource* g = sim.ghost_source()) p.sectors = g->images().n;
+  if (top.has("radial_walls")) p.sectors = int(top.table("radial_walls").integer("sectors"));
+  sc.membrane = std::make_shared<membrane::Membrane>(p);
+  sim.add_force_contributor(sc.membrane);
+}
+
 }  // namespace
 
 std::unique_ptr<Scene> load_scene(const std::string& path) {
@@ -260,6 +298,7 @@ std::unique_ptr<Scene> load_scene(const std::string& path) {
   read_walls(top, sim);
   read_wedge(top, sim);
   read_platens(top, sim);
+  read_membrane(top, *sc);
 
   const TableReader s = top.table("simulation");
   const std::int64_t steps = s.integer("steps");

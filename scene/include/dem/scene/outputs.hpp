@@ -36,6 +36,10 @@ class Outputs {
   const OutputConfig cfg_;
   std::string dir_;
   std::FILE* ts_ = nullptr;
+  std::FILE* log_ = nullptr;  // membrane.csv: one row per membrane update
+  std::size_t logged_ = 0;
+  std::shared_ptr<membrane::Membrane> membrane_;
+  void write_membrane_log();
   std::unique_ptr<dump::Writer> dump_;
   dump::Frame frame_;
 };

@@ -7,6 +7,10 @@
 
 #include "dem/simulation.hpp"
 
+namespace dem::membrane {
+class Membrane;
+}
+
 namespace dem::scene {
 
 struct OutputConfig {
@@ -22,7 +26,8 @@ struct Scene {
   Simulation sim;
   std::uint64_t steps = 0;
   OutputConfig output;
-  double dt_rayleigh_fraction = 0.0;  // > 0 when the step was given as a fraction
+  double dt_rayleigh_fraction = 0.0;             // > 0 when the step was given as a fraction
+  std::shared_ptr<membrane::Membrane> membrane;  // the scene's membrane, if it has one
 };
 
 /// Loads and assembles a scene; throws InputError naming file, key and line.

@@ -1,0 +1,100 @@
+// The stress-controlled flexible membrane (Cui, O'Sullivan & O'Neill 2007, "Implementation
+// of stress-controlled cylindrical membrane", Figs 2 and 3; SPEC.md §3).
+//
+// Selection (Fig. 2): the membrane zone is the outer annulus one particle diameter thick,
+// measured inwards from the outermost sphere surface, per band of height d (so that a
+// bulging specimen keeps its membrane); a sphere in the zone is a membrane sphere unless it
+// touches a sphere further out, i.e. one of its contact normals points radially outwards
+// (within `outward_angle` of the outward radial direction).
+// Areas (Fig. 3): the membrane sphere centres are unrolled onto S' (arc length R_c phi on the
+// cylinder of radius R_c, the mean radius of their centres, and z) and each gets the area of
+// its Voronoi cell, clipped exactly to the strip between the platens (voronoi_areas.hpp).
+// Forces: every step each membrane sphere receives pressure * area, radially inwards,
+// through its centre.
+// Updates: the set and the areas are recomputed when a sphere has moved more than
+// `displacement_limit` since the last update, or when the internal radial stress differs
+// from the pressure by more than `stress_tolerance` (relative), checked every
+// `check_interval` steps.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "dem/simulation.hpp"
+
+namespace dem::membrane {
+
+struct MembraneParams {
+  double pressure = 0.0;                      // confining pressure [Pa]
+  double zone_thickness = 0.0;                // [m]; 0: one diameter of the largest sphere
+  double outward_angle_deg = 45.0;            // a contact normal within this of outward excludes
+  double displacement_limit = 0.0;            // [m]; 0: a tenth of the smallest radius
+  double stress_tolerance = 0.05;             // relative |sigma_r - p| / p
+  std::uint64_t check_interval = 100;         // steps between internal-stress checks
+  int sectors = 1;                            // wedge of 2 pi / sectors (1: full cylinder)
+  std::size_t bottom_wall = 0, top_wall = 1;  // the platens bounding the strip in z
+};
+
+/// What an update found (also written to membrane.csv and timeseries.csv).
+struct MembraneUpdate {
+  std::uint64_t step = 0;
+  std::size_t spheres = 0;
+  double radius = 0.0;          // R_c of the unrolled surface [m]
+  double coverage_error = 0.0;  // |sum of cell areas - area of S'| / area of S'
+  double radial_stress = 0.0;   // internal radial stress before the update [Pa]
+  std::string trigger;          // "start", "displacement" or "stress"
+};
+
+/// Pure selection rule, for tests and tools: membrane spheres among `candidates`.
+/// rho: radial distance of each sphere centre; r: radius; outward[k]: true when sphere k has
+/// a contact whose normal points radially outwards (within the angle).
+std::vector<bool> select_membrane(const std::vector<double>& rho, const std::vector<double>& z,
+                                  const std::vector<double>& r,
+                                  const std::vector<bool>& has_outer_neighbour,
+                                  double zone_thickness);
+
+class Membrane : public ForceContributor {
+ public:
+  explicit Membrane(const MembraneParams& p);
+
+  void add_forces(Simulation& sim) override;
+  Phase phase() const override { return Phase::Membrane; }
+
+  /// Recomputes the membrane set and areas now.
+  void update(Simulation& sim, const std::string& trigger);
+  /// Internal radial stress: the mean horizontal normal stress (sigma_xx + sigma_yy)/2 of the
+  /// Love–Weber average (1/V) sum f (x) l over the sphere–sphere contacts, V the wedge of
+  /// radius R_c between the platens. (The radial component alone, with the radial direction
+  /// at each contact, is lower by the hoop/radial anisotropy: 10% in tests/test_membrane.)
+  double radial_stress(const Simulation& sim) const;
+
+  const MembraneParams& params() const { return p_; }
+  const MembraneUpdate& last_update() const { return last_; }
+  std::uint64_t updates() const { return updates_; }
+  std::size_t sphere_count() const { return members_.size(); }
+  /// Ids and areas of the current membrane spheres (for dumps and plots).
+  std::vector<std::uint64_t> member_ids(const Simulation& sim) const;
+  const std::vector<double>& member_areas() const { return area_; }
+  /// Total membrane force magnitude applied in the last step [N].
+  double total_force() const { return total_force_; }
+  /// Lateral area of the unrolled surface S' at the last update [m^2].
+  double lateral_area() const { return lateral_area_; }
+  /// Log of every update so far.
+  const std::vector<MembraneUpdate>& history() const { return history_; }
+
+ private:
+  void remap_after_rebuild(const Simulation& sim);
+  MembraneParams p_;
+  std::vector<std::int32_t> members_;  // current indices of the membrane spheres
+  std::vector<double> area_;           // their cell areas
+  std::vector<std::uint64_t> member_id_;
+  std::vector<double> ref_x_, ref_y_, ref_z_;  // positions at the last update, by index
+  std::vector<std::uint64_t> ref_id_;
+  std::uint64_t seen_rebuilds_ = ~std::uint64_t(0);
+  std::uint64_t updates_ = 0;
+  double total_force_ = 0.0, lateral_area_ = 0.0, radius_ = 0.0;
+  MembraneUpdate last_;
+  std::vector<MembraneUpdate> history_;
+};
+
+}  // namespace dem::membrane

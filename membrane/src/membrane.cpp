@@ -1,0 +1,219 @@
+#include "dem/membrane/membrane.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "dem/membrane/voronoi_areas.hpp"
+
+namespace dem::membrane {
+
+std::vector<bool> select_membrane(const std::vector<double>& rho, const std::vector<double>& z,
+                                  const std::vector<double>& r,
+                                  const std::vector<bool>& has_outer_neighbour,
+                                  double zone_thickness) {
+  const std::size_t n = rho.size();
+  std::vector<bool> out(n, false);
+  if (n == 0) return out;
+  const double d = zone_thickness;
+  // The outer envelope per band of height d (with its neighbour bands, so that the zone
+  // follows a bulging or necking specimen smoothly).
+  double zmin = *std::min_element(z.begin(), z.end());
+  const auto band = [&](double zz) { return static_cast<long>(std::floor((zz - zmin) / d)); };
+  long nb = 0;
+  for (std::size_t q = 0; q < n; ++q) nb = std::max(nb, band(z[q]) + 1);
+  std::vector<double> env(std::size_t(nb), 0.0);
+  for (std::size_t q = 0; q < n; ++q) {
+    const long b = band(z[q]);
+    env[std::size_t(b)] = std::max(env[std::size_t(b)], rho[q] + r[q]);
+  }
+  for (std::size_t q = 0; q < n; ++q) {
+    const long b = band(z[q]);
+    double e = env[std::size_t(b)];
+    if (b > 0) e = std::max(e, env[std::size_t(b - 1)]);
+    if (b + 1 < nb) e = std::max(e, env[std::size_t(b + 1)]);
+    out[q] = rho[q] + r[q] >= e - d && !has_outer_neighbour[q];
+  }
+  return out;
+}
+
+Membrane::Membrane(const MembraneParams& p) : p_(p) {
+  if (!(p_.pressure > 0.0)) throw std::invalid_argument("membrane pressure must be positive");
+  if (p_.sectors < 1) throw std::invalid_argument("membrane sectors must be >= 1");
+}
+
+namespace {
+double wedge_angle(int sectors) {
+  return 2.0 * std::numbers::pi / sectors;
+}
+}  // namespace
+
+void Membrane::remap_after_rebuild(const Simulation& sim) {
+  const ParticleStore& p = sim.particles();
+  const std::size_t nr = p.n_real;
+  std::vector<std::pair<std::uint64_t, std::int32_t>> at(nr);
+  for (std::size_t q = 0; q < nr; ++q) at[q] = {p.id[q], std::int32_t(q)};
+  std::sort(at.begin(), at.end());
+  auto index = [&](std::uint64_t id) {
+    auto it = std::lower_bound(at.begin(), at.end(), std::make_pair(id, std::int32_t(-1)));
+    return it != at.end() && it->first == id ? it->second : -1;
+  };
+  for (std::size_t m = 0; m < members_.size(); ++m) members_[m] = index(member_id_[m]);
+  // Reference positions follow their spheres; a sphere that wrapped through the periodic
+  // planes has its reference rotated with it, so the wrap is not counted as displacement.
+  std::vector<double> rx(nr, 0.0), ry(nr, 0.0), rz(nr, 0.0);
+  const GhostSource* gs = sim.ghost_source();
+  for (std::size_t k = 0; k < ref_id_.size(); ++k) {
+    const std::int32_t q = index(ref_id_[k]);
+    if (q < 0) continue;
+    Vec3 ref(ref_x_[k], ref_y_[k], ref_z_[k]);
+    if (gs) {
+      const Vec3 now(p.x[q], p.y[q], p.z[q]);
+      Vec3 best = ref;
+      for (const Mat3& r : gs->images().rotation)
+        if ((r * ref - now).squaredNorm() < (best - now).squaredNorm()) best = r * ref;
+      ref = best;
+    }
+    rx[q] = ref.x(), ry[q] = ref.y(), rz[q] = ref.z();
+  }
+  ref_x_.swap(rx), ref_y_.swap(ry), ref_z_.swap(rz);
+  ref_id_.assign(p.id.begin(), p.id.begin() + nr);
+  seen_rebuilds_ = sim.counters().rebuilds;
+}
+
+double Membrane::radial_stress(const Simulation& sim) const {
+  const double h = sim.walls[p_.top_wall].point.z() - sim.walls[p_.bottom_wall].point.z();
+  const double volume = 0.5 * wedge_angle(p_.sectors) * radius_ * radius_ * h;
+  if (!(volume > 0.0)) return 0.0;
+  // The mean horizontal normal stress (sigma_xx + sigma_yy)/2 of the Love–Weber average:
+  // in equilibrium it equals the membrane's p sum(rho A)/(R_c sum A), i.e. p, whatever the
+  // split between radial and hoop stress inside the specimen.
+  const Mat3 v = sim.contact_virial();
+  return 0.5 * (v(0, 0) + v(1, 1)) / volume;
+}
+
+void Membrane::update(Simulation& sim, const std::string& trigger) {
+  const ParticleStore& p = sim.particles();
+  const std::size_t nr = p.n_real;
+  const std::size_t nt = p.total();
+  MembraneUpdate u;
+  u.step = sim.counters().step;
+  u.trigger = trigger;
+  u.radial_stress = radius_ > 0.0 ? radial_stress(sim) : 0.0;
+
+  double r_max = 0.0, r_min = INFINITY;
+  for (std::size_t q = 0; q < nr; ++q) {
+    r_max = std::max(r_max, p.radius[q]);
+    r_min = std::min(r_min, p.radius[q]);
+  }
+  const double d = p_.zone_thickness > 0.0 ? p_.zone_thickness : 2.0 * r_max;
+  if (p_.displacement_limit <= 0.0) p_.displacement_limit = 0.1 * r_min;
+
+  // Spheres with a contact whose normal points radially outwards (a neighbour further out).
+  const double cos_out = std::cos(p_.outward_angle_deg * std::numbers::pi / 180.0);
+  std::vector<bool> outer(nr, false);
+  const PairList& pl = sim.pairs();
+  auto radial_unit = [&](std::size_t q) {
+    const double rho = std::hypot(p.x[q], p.y[q]);
+    return rho > 0.0 ? Vec3(p.x[q] / rho, p.y[q] / rho, 0.0) : Vec3(0, 0, 0);
+  };
+  for (std::size_t k = 0; k < pl.size(); ++k) {
+    const std::int32_t i = pl.i[k], j = pl.j[k];
+    const Vec3 lij = Vec3(p.x[j], p.y[j], p.z[j]) - Vec3(p.x[i], p.y[i], p.z[i]);
+    const double dist = lij.norm();
+    if (!(dist < p.radius[i] + p.radius[j])) continue;
+    const Vec3 n = lij / dist;  // from i to j
+    if (n.dot(radial_unit(i)) > cos_out) outer[i] = true;
+    // j (or, for a ghost, its owner: the radial direction turns with the image).
+    const std::size_t owner = std::size_t(j) < nr ? std::size_t(j) : p.ghost_owner[j - nr];
+    if ((-n).dot(radial_unit(std::size_t(j))) > cos_out) outer[owner] = true;
+  }
+  (void)nt;
+  std::vector<double> rho(nr), z(nr), r(nr);
+  for (std::size_t q = 0; q < nr; ++q) {
+    rho[q] = std::hypot(p.x[q], p.y[q]);
+    z[q] = p.z[q];
+    r[q] = p.radius[q];
+  }
+  const std::vector<bool> in = select_membrane(rho, z, r, outer, d);
+  members_.clear();
+  double rsum = 0.0;
+  for (std::size_t q = 0; q < nr; ++q)
+    if (in[q]) {
+      members_.push_back(std::int32_t(q));
+      rsum += rho[q];
+    }
+  if (members_.empty()) throw std::runtime_error("membrane: no membrane sphere found");
+  radius_ = rsum / double(members_.size());
+
+  // Unroll onto S' and take the Voronoi cells (Fig. 3).
+  const double theta = wedge_angle(p_.sectors);
+  const double zb = sim.walls[p_.bottom_wall].point.z(), zt = sim.walls[p_.top_wall].point.z();
+  const double width = theta * radius_;
+  std::vector<StripPoint> pts;
+  pts.reserve(members_.size());
+  for (const std::int32_t q : members_) {
+    double phi = std::atan2(p.y[q], p.x[q]);
+    if (phi < 0.0) phi += 2.0 * std::numbers::pi;
+    pts.push_back({std::fmod(radius_ * phi, width), std::clamp(p.z[q], zb, zt)});
+  }
+  const VoronoiResult v = strip_voronoi_areas(pts, width, zb, zt);
+  area_ = v.area;
+  member_id_.resize(members_.size());
+  for (std::size_t m = 0; m < members_.size(); ++m) member_id_[m] = p.id[members_[m]];
+  lateral_area_ = width * (zt - zb);
+
+  ref_x_.assign(p.x.begin(), p.x.begin() + nr);
+  ref_y_.assign(p.y.begin(), p.y.begin() + nr);
+  ref_z_.assign(p.z.begin(), p.z.begin() + nr);
+  ref_id_.assign(p.id.begin(), p.id.begin() + nr);
+  seen_rebuilds_ = sim.counters().rebuilds;
+
+  u.spheres = members_.size();
+  u.radius = radius_;
+  u.coverage_error = v.coverage_error;
+  if (trigger == "start") u.radial_stress = radial_stress(sim);
+  last_ = u;
+  history_.push_back(u);
+  ++updates_;
+}
+
+void Membrane::add_forces(Simulation& sim) {
+  if (updates_ == 0) {
+    update(sim, "start");
+  } else {
+    if (sim.counters().rebuilds != seen_rebuilds_) remap_after_rebuild(sim);
+    const ParticleStore& p = sim.particles();
+    double worst = 0.0;
+    for (std::size_t q = 0; q < p.n_real; ++q) {
+      const double dx = p.x[q] - ref_x_[q], dy = p.y[q] - ref_y_[q], dz = p.z[q] - ref_z_[q];
+      worst = std::max(worst, dx * dx + dy * dy + dz * dz);
+    }
+    if (worst > p_.displacement_limit * p_.displacement_limit) {
+      update(sim, "displacement");
+    } else if (p_.check_interval > 0 && sim.counters().step % p_.check_interval == 0) {
+      const double s = radial_stress(sim);
+      if (std::abs(s - p_.pressure) > p_.stress_tolerance * p_.pressure) update(sim, "stress");
+    }
+  }
+  // Pressure times cell area, radially inwards through the centre.
+  ParticleStore& p = sim.particles();
+  double total = 0.0;
+  for (std::size_t m = 0; m < members_.size(); ++m) {
+    const std::int32_t q = members_[m];
+    const double rho = std::hypot(p.x[q], p.y[q]);
+    if (!(rho > 0.0)) continue;
+    const double f = p_.pressure * area_[m];
+    p.fx[q] -= f * p.x[q] / rho;
+    p.fy[q] -= f * p.y[q] / rho;
+    total += f;
+  }
+  total_force_ = total;
+}
+
+std::vector<std::uint64_t> Membrane::member_ids(const Simulation&) const {
+  return member_id_;
+}
+
+}  // namespace dem::membrane
