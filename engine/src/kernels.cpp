@@ -4,6 +4,7 @@
 // these cores, a barrier about one.
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "dem/contact_law.hpp"
@@ -175,8 +176,14 @@ void wall_loop(const ParticleStore& p, WallContactList& wc, const PlanarWall& w,
   const double* __restrict ccn = t.cn.data();
   const double* __restrict cct = t.ct.data();
   const double* __restrict cmu = t.mu.data();
-#pragma omp for simd schedule(static) nowait
-  for (std::int32_t c = begin; c < end; ++c) {
+  // Each thread takes the candidates whose sphere it owns (candidates are sorted by sphere):
+  // the kinematics it reads were written by its own core.
+  const auto [own_a, own_b] = static_share(std::ptrdiff_t(p.n_real));
+  const std::int32_t* first = std::lower_bound(part + begin, part + end, std::int32_t(own_a));
+  const std::int32_t* last = std::lower_bound(first, part + end, std::int32_t(own_b));
+  const std::int32_t c0 = std::int32_t(first - part), c1 = std::int32_t(last - part);
+#pragma omp simd
+  for (std::int32_t c = c0; c < c1; ++c) {
     const std::int32_t i = part[c];
     const double ex = x[i] - px, ey = y[i] - py, ez = z[i] - pz;
     const double dist = ex * nx + ey * ny + ez * nz;

@@ -17,13 +17,76 @@
 // - Shared Voronoi vertices are computed once per Delaunay face, and a clipped edge gives the
 //   same crossing point whichever cell clips it, so the areas telescope to width * height.
 //
-// Speed. Only points within a margin of the periodic ends are copied, and only points within
-// a margin of the platen lines are mirrored (a few mean spacings). Leaving out far copies can
-// only make a cell too big, never too small; each computed cell is checked (no left-out copy
-// may lie inside the empty circle of any of its vertices) and the margin is doubled, up to
-// all copies, until every cell passes. Four far guard points keep every real cell bounded even
-// when the points are degenerate (e.g. all on one platen line), without touching the band.
+// Speed. Only the points within a margin of the periodic ends are copied at first, and only
+// the points within a margin of the platen lines are mirrored (a few mean spacings). Leaving
+// out a copy can only make a cell too big. A computed cell is final when no left-out copy
+// lies inside the empty circle about any of its vertices (every point of the cell is then
+// nearer its own point than any left-out copy, as the circles about the cell's points are
+// covered by those about its vertices). Otherwise the copies found in those circles are added
+// and the cell computed again. Four far guard points keep every real cell bounded even when
+// the points are degenerate (e.g. all on one platen line), without touching the band.
 #include "dem/membrane/voronoi_areas.hpp"
+
+#include <cstddef>
+#include <new>
+#include <utility>
+#include <vector>
+
+namespace dem::membrane::detail {
+
+// The triangulation's containers get their blocks from a per-thread cache that outlives the
+// call: freeing them to malloc let it give the pages back to the system, and the page faults
+// of the next call then took half its time. The cache holds the blocks of the largest
+// triangulation built on the thread (about 1 MB for 4,000 points).
+class BlockCache {
+ public:
+  BlockCache() = default;
+  BlockCache(const BlockCache&) = delete;
+  BlockCache& operator=(const BlockCache&) = delete;
+  ~BlockCache() {
+    for (auto& [bytes, p] : free_) ::operator delete(p);
+  }
+  void* get(std::size_t bytes) {
+    // The containers ask for the same sequence of block sizes on every call.
+    for (std::size_t k = free_.size(); k-- > 0;)
+      if (free_[k].first == bytes) {
+        void* p = free_[k].second;
+        free_[k] = free_.back();
+        free_.pop_back();
+        return p;
+      }
+    return ::operator new(bytes);
+  }
+  void put(void* p, std::size_t bytes) { free_.emplace_back(bytes, p); }
+
+ private:
+  std::vector<std::pair<std::size_t, void*>> free_;
+};
+
+inline BlockCache& block_cache() {
+  thread_local BlockCache cache;
+  return cache;
+}
+
+template <class T>
+struct CachingAllocator {
+  using value_type = T;
+  CachingAllocator() = default;
+  template <class U>
+  CachingAllocator(const CachingAllocator<U>&) {}
+  T* allocate(std::size_t n) { return static_cast<T*>(block_cache().get(n * sizeof(T))); }
+  void deallocate(T* p, std::size_t n) { block_cache().put(p, n * sizeof(T)); }
+  template <class U>
+  bool operator==(const CachingAllocator<U>&) const {
+    return true;
+  }
+};
+
+}  // namespace dem::membrane::detail
+
+// CGAL's containers take their allocator from this macro (CGAL/memory.h); CGAL is used by
+// this file alone, so the choice stays here.
+#define CGAL_ALLOCATOR(T) dem::membrane::detail::CachingAllocator<T>
 
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
@@ -33,17 +96,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <string>
-#include <utility>
 
 namespace dem::membrane {
 namespace {
 
-// Exact predicates keep the triangulation valid for lattices (cocircular points) and for
-// points a round-off apart; the circumcentres need no exact arithmetic (see the tests).
+// Exact predicates keep the triangulation valid for lattices (cocircular points, and every
+// point with its neighbour and their mirrors) and for points a round-off apart; the
+// circumcentres are computed here, in doubles.
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 struct VertexInfo {
   int index = -1;  // input index of a real point, -1 for copies, mirrors and guards
@@ -58,8 +122,8 @@ using Delaunay = CGAL::Delaunay_triangulation_2<K, Tds>;
 using Point = K::Point_2;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-// Initial margin in mean point spacings. Delaunay circumcircles of a uniform set are rarely
-// larger than two spacings; the check below catches the rare sets that need more.
+// Initial margins in mean point spacings. Delaunay circumcircles of a uniform set are rarely
+// larger than two spacings; the copies the others need are added afterwards.
 constexpr double kMarginSpacings = 3.0;
 
 struct Pt {
@@ -69,13 +133,16 @@ struct Pt {
 // Circumcentre about the vertex of the largest angle (opposite the longest edge), with the
 // determinant by Kahan's fma scheme. CGAL's construction works about vertex 0; for the thin
 // triangle of a point, its mirror a round-off away and a far neighbour (a point within 1e-9
-// of a platen line) that can put the vertex 1e-8 off the line.
-Pt circumcentre(const Point& p0, const Point& p1, const Point& p2) {
-  const Point* v[3] = {&p0, &p1, &p2};
+// of a platen line) that put the vertex 1e-8 off the line. The vertices are taken from the
+// lexicographically smallest one on, so that the result depends on the triangle only, not on
+// how a face happens to store it.
+Pt circumcentre(const Delaunay::Face_handle& f) {
+  const Point* v[3] = {&f->vertex(0)->point(), &f->vertex(1)->point(), &f->vertex(2)->point()};
+  std::rotate(v, std::min_element(v, v + 3, [](auto a, auto b) { return *a < *b; }), v + 3);
   auto len2 = [](const Point& a, const Point& b) {
     return (a.x() - b.x()) * (a.x() - b.x()) + (a.y() - b.y()) * (a.y() - b.y());
   };
-  const double l0 = len2(p1, p2), l1 = len2(p2, p0), l2 = len2(p0, p1);
+  const double l0 = len2(*v[1], *v[2]), l1 = len2(*v[2], *v[0]), l2 = len2(*v[0], *v[1]);
   const int o = l0 >= l1 && l0 >= l2 ? 0 : (l1 >= l2 ? 1 : 2);
   const Point& a = *v[o];
   const Point& b = *v[(o + 1) % 3];
@@ -123,11 +190,21 @@ double polygon_area(const std::vector<Pt>& poly, Pt o) {
 
 class StripCells {
  public:
-  StripCells(const std::vector<Pt>& pts, double width, double zb, double zt)
-      : pts_(pts), w_(width), zb_(zb), zt_(zt), real_(pts.size()) {
+  // `by_s` lists the points in increasing s.
+  StripCells(const std::vector<Pt>& pts, const std::vector<std::size_t>& by_s, double width,
+             double zb, double zt, double mirror_margin)
+      : pts_(pts),
+        by_s_(by_s),
+        w_(width),
+        zb_(zb),
+        zt_(zt),
+        mirror_margin_(mirror_margin),
+        real_(pts.size()),
+        asked_(pts.size(), 0),
+        in_(pts.size(), 0) {
     // Guards: far corners, farther from any point of a cell than the cell's own point can be
     // (a cell lies within half a period along s and the band height along z).
-    const double h = zt - zb, far = 2.0 * (width + h);
+    const double far = 2.0 * (width + (zt - zb));
     std::vector<Point> guards = {{-width - far, zb - far},
                                  {2 * width + far, zb - far},
                                  {2 * width + far, zt + far},
@@ -141,52 +218,41 @@ class StripCells {
     tri_.insert(real.begin(), real.end());
     for (auto v = tri_.finite_vertices_begin(); v != tri_.finite_vertices_end(); ++v)
       if (v->info().index >= 0) real_[std::size_t(v->info().index)] = v;
+    s_sorted_.reserve(pts.size());
+    for (std::size_t i : by_s_) s_sorted_.push_back(pts[i].s);
+    for (const Pt& p : pts_) mirror(p.s, p.z);
   }
 
-  // Adds the copies of the points whose distance to the nearer periodic end is in [from, to)
-  // (a point near s = 0 is copied to s + width, one near s = width to s - width) and the
-  // mirrors of those copies; the first call (from = 0) also mirrors the real points. Only
-  // points within mirror_margin of a platen line are mirrored across it.
-  void add_band(double from, double to, double mirror_margin) {
-    extra_.clear();
-    auto mirror = [&](double s, double z) {
-      // The virtual points of Fig. 3 of Cui et al. (2007): z -> 2 z_top - z and
-      // z -> 2 z_bottom - z. A point on a line is its own mirror and is not inserted twice.
-      if (zt_ - z < mirror_margin) {
-        const double m = 2 * zt_ - z;
-        if (m != z) extra_.emplace_back(s, m);
-      }
-      if (z - zb_ < mirror_margin) {
-        const double m = 2 * zb_ - z;
-        if (m != z) extra_.emplace_back(s, m);
-      }
-    };
-    for (const Pt& p : pts_) {
-      if (from == 0.0) mirror(p.s, p.z);  // the real points themselves, first time only
-      if (p.s >= from && p.s < to) {
-        extra_.emplace_back(p.s + w_, p.z);
-        mirror(p.s + w_, p.z);
-      }
-      const double dr = w_ - p.s;
-      if (dr >= from && dr < to) {
-        extra_.emplace_back(p.s - w_, p.z);
-        mirror(p.s - w_, p.z);
-      }
+  // Copies (and their mirrors) of the points within `margin` of a periodic end: a point near
+  // s = 0 is copied to s + width, one near s = width to s - width.
+  void add_end_copies(double margin) {
+    for (std::size_t i = 0; i < pts_.size(); ++i) {
+      if (pts_[i].s < margin) copy(i, kPlus);
+      if (w_ - pts_[i].s < margin) copy(i, kMinus);
     }
-    // Inserted in spatial order with a hint, as the range insertion does. A point that lands
-    // on an existing vertex returns that vertex and leaves its info alone.
+  }
+
+  // Inserts the points gathered since the last call, in spatial order with a hint, as the
+  // range insertion does. A point that lands on an existing vertex returns that vertex and
+  // leaves its info alone.
+  void insert_pending() {
     CGAL::spatial_sort(extra_.begin(), extra_.end(), K());
     Delaunay::Face_handle hint;
     for (const Point& q : extra_) hint = tri_.insert(q, hint)->face();
+    extra_.clear();
+    for (std::size_t i = 0; i < asked_.size(); ++i) in_[i] = asked_[i];
   }
 
-  // Areas of all real cells. Returns false (areas incomplete) if some cell might see a copy
-  // that was left out: a copy is left out at s >= width + margin or s <= -margin.
-  bool areas(std::vector<double>& area, double margin) {
+  // Areas of the real cells listed in `todo`. A cell whose vertex circles (the empty circles
+  // of its Delaunay faces, clipped to the band) hold a copy not yet inserted stays in `todo`,
+  // and that copy is gathered for insert_pending(). `margin`: every copy of a point within
+  // it of an end is in (a fast way to rule out the rest). Returns whether `todo` is empty.
+  bool areas(std::vector<double>& area, std::vector<std::size_t>& todo, double margin) {
+    // Insertions flip faces in place, so the cached circumcentres are dropped each round.
     for (auto f = tri_.all_faces_begin(); f != tri_.all_faces_end(); ++f) f->info().centre = -1;
     centres_.clear();
-    const bool check = margin < kInf;
-    for (std::size_t i = 0; i < pts_.size(); ++i) {
+    std::size_t left = 0;
+    for (const std::size_t i : todo) {
       cell_.clear();
       auto fc = tri_.incident_faces(real_[i]), done = fc;
       do {
@@ -195,29 +261,83 @@ class StripCells {
         int& c = fc->info().centre;
         if (c < 0) {
           c = int(centres_.size());
-          centres_.push_back(
-              circumcentre(fc->vertex(0)->point(), fc->vertex(1)->point(), fc->vertex(2)->point()));
+          centres_.push_back(circumcentre(fc));
         }
         cell_.push_back(centres_[std::size_t(c)]);
       } while (++fc != done);
       clip(cell_, tmp_, zt_, true);
       clip(tmp_, cell_, zb_, false);
       const Pt p = pts_[i];
-      if (check)
-        for (const Pt& v : cell_) {
-          const double r = std::sqrt((v.s - p.s) * (v.s - p.s) + (v.z - p.z) * (v.z - p.z));
-          if (v.s + r > w_ + margin || v.s - r < -margin) return false;
-        }
       area[i] = polygon_area(cell_, p);
+      bool final = true;
+      for (const Pt& v : cell_) {
+        const double r2 = (v.s - p.s) * (v.s - p.s) + (v.z - p.z) * (v.z - p.z);
+        const double r = std::sqrt(r2);
+        if (v.s + r - w_ <= margin && r - v.s <= margin) continue;
+        final &= !gather_copies_in_circle(v, r2 * (1 + 1e-9));
+      }
+      if (!final) todo[left++] = i;
     }
-    return true;
+    todo.resize(left);
+    return left == 0;
   }
 
  private:
+  enum : std::uint8_t { kPlus = 1, kMinus = 2 };
+
+  // The virtual points of Fig. 3 of Cui et al. (2007), z -> 2 z_top - z and
+  // z -> 2 z_bottom - z, for a point within the mirror margin of a line. A point on a line is
+  // its own mirror and is not inserted twice.
+  void mirror(double s, double z) {
+    if (zt_ - z < mirror_margin_) {
+      const double m = 2 * zt_ - z;
+      if (m != z) extra_.emplace_back(s, m);
+    }
+    if (z - zb_ < mirror_margin_) {
+      const double m = 2 * zb_ - z;
+      if (m != z) extra_.emplace_back(s, m);
+    }
+  }
+
+  void copy(std::size_t i, std::uint8_t side) {
+    if (asked_[i] & side) return;
+    asked_[i] |= side;
+    const double s = side == kPlus ? pts_[i].s + w_ : pts_[i].s - w_;
+    extra_.emplace_back(s, pts_[i].z);
+    mirror(s, pts_[i].z);
+  }
+
+  // Gathers the copies not yet inserted within the circle (centre v, squared radius r2);
+  // returns whether there was any (including those already gathered in this round).
+  bool gather_copies_in_circle(Pt v, double r2) {
+    const double r = std::sqrt(r2);
+    bool found = false;
+    for (const std::uint8_t side : {kPlus, kMinus}) {
+      const double shift = side == kPlus ? w_ : -w_;
+      // Points whose copy may lie in the circle's span along s.
+      const auto lo = std::lower_bound(s_sorted_.begin(), s_sorted_.end(), v.s - r - shift);
+      const auto hi = std::upper_bound(lo, s_sorted_.end(), v.s + r - shift);
+      for (auto it = lo; it != hi; ++it) {
+        const std::size_t j = by_s_[std::size_t(it - s_sorted_.begin())];
+        if (in_[j] & side) continue;
+        const double ds = pts_[j].s + shift - v.s, dz = pts_[j].z - v.z;
+        if (ds * ds + dz * dz < r2) {
+          copy(j, side);
+          found = true;
+        }
+      }
+    }
+    return found;
+  }
+
   const std::vector<Pt>& pts_;
-  double w_, zb_, zt_;
+  const std::vector<std::size_t>& by_s_;
+  double w_, zb_, zt_, mirror_margin_;
   Delaunay tri_;
   std::vector<Delaunay::Vertex_handle> real_;
+  // kPlus | kMinus: the copies asked for, and those inserted.
+  std::vector<std::uint8_t> asked_, in_;
+  std::vector<double> s_sorted_;
   std::vector<Point> extra_;
   std::vector<Pt> centres_, cell_, tmp_;
 };
@@ -244,17 +364,22 @@ VoronoiResult strip_voronoi_areas(const std::vector<StripPoint>& points, double 
     if (sm >= width) sm = 0.0;  // -tiny + width rounds to width
     pts[i] = {sm, z};
   }
-  {
-    std::vector<std::size_t> order(pts.size());
-    std::iota(order.begin(), order.end(), std::size_t{0});
-    auto key = [&](std::size_t i) { return std::pair(pts[i].s, pts[i].z); };
-    std::sort(order.begin(), order.end(),
-              [&](std::size_t a, std::size_t b) { return key(a) < key(b); });
-    for (std::size_t k = 1; k < order.size(); ++k)
-      if (key(order[k]) == key(order[k - 1]))
-        throw std::invalid_argument("strip_voronoi_areas: points " + std::to_string(order[k - 1]) +
-                                    " and " + std::to_string(order[k]) +
-                                    " are at the same place (modulo the period)");
+  // Sorted along s: to find duplicates, and the points whose copies fall in a given span.
+  struct Key {
+    double s, z;
+    std::size_t i;
+  };
+  std::vector<Key> keys(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) keys[i] = {pts[i].s, pts[i].z, i};
+  std::sort(keys.begin(), keys.end(),
+            [](const Key& a, const Key& b) { return a.s < b.s || (a.s == b.s && a.z < b.z); });
+  std::vector<std::size_t> by_s(pts.size());
+  for (std::size_t k = 0; k < keys.size(); ++k) {
+    by_s[k] = keys[k].i;
+    if (k > 0 && keys[k].s == keys[k - 1].s && keys[k].z == keys[k - 1].z)
+      throw std::invalid_argument("strip_voronoi_areas: points " + std::to_string(keys[k - 1].i) +
+                                  " and " + std::to_string(keys[k].i) +
+                                  " are at the same place (modulo the period)");
   }
 
   // Mean spacing along s and along z: sqrt(area per point), or the spacing along the strip
@@ -267,14 +392,14 @@ VoronoiResult strip_voronoi_areas(const std::vector<StripPoint>& points, double 
 
   VoronoiResult out;
   out.area.assign(pts.size(), 0.0);
-  StripCells cells(pts, width, z_bottom, z_top);
-  double copied = 0.0;
-  for (;;) {
-    cells.add_band(copied, margin, mirror_margin);
-    if (cells.areas(out.area, margin)) break;
-    copied = margin;
-    margin = 2 * margin >= width ? kInf : 2 * margin;
-  }
+  StripCells cells(pts, by_s, width, z_bottom, z_top, mirror_margin);
+  cells.add_end_copies(margin);
+  std::vector<std::size_t> todo(pts.size());
+  std::iota(todo.begin(), todo.end(), std::size_t{0});
+  // Each round inserts at least one more copy, so this ends; a cell that passed is final,
+  // as the copies added later lie outside its vertex circles.
+  do cells.insert_pending();
+  while (!cells.areas(out.area, todo, margin));
 
   // Neumaier summation: the total is compared with width * height to ~1e-15.
   double sum = 0.0, comp = 0.0;
