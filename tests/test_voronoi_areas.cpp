@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -21,7 +22,10 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kR = 0.05, kZb = -0.1, kZt = 0.1;  // R = 50 mm, H = 200 mm
 constexpr double kTol = 1e-9;                       // the required coverage
-const double kWidths[] = {kR * kPi / 2, kR* kPi / 3, 2 * kPi* kR};
+constexpr double kAim = 1e-13;  // what the method reaches (round-off): catches regressions
+// Arc widths of a 90-degree wedge, a 60-degree wedge and the full circumference.
+constexpr double kArc = kPi * kR;  // half the circumference
+const std::array<double, 3> kWidths = {kArc / 2, kArc / 3, 2 * kArc};
 const char* const kWidthNames[] = {"90 deg", "60 deg", "full"};
 
 std::vector<StripPoint> uniform(int n, double w, double zb, double zt, unsigned seed) {
@@ -137,7 +141,9 @@ double coverage(const std::vector<StripPoint>& pts, double w, double zb, double 
   return r.coverage_error;
 }
 
+// Prints the worst coverage error of a case, and holds it to the aim.
 void report(const char* what, double worst) {
+  EXPECT_LT(worst, kAim) << what;
   std::printf("[ worst    ] %-40s coverage error %.3g\n", what, worst);
   ::testing::Test::RecordProperty(std::string("worst_") + what, std::to_string(worst));
 }

@@ -124,18 +124,18 @@ using Point = K::Point_2;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 // Initial margins in mean point spacings. Delaunay circumcircles of a uniform set are rarely
 // larger than two spacings; the copies the others need are added afterwards.
-constexpr double kMarginSpacings = 3.0;
+constexpr double kMarginSpacings = 2.0;
 
 struct Pt {
   double s, z;
 };
 
 // Circumcentre about the vertex of the largest angle (opposite the longest edge), with the
-// determinant by Kahan's fma scheme. CGAL's construction works about vertex 0; for the thin
-// triangle of a point, its mirror a round-off away and a far neighbour (a point within 1e-9
-// of a platen line) that put the vertex 1e-8 off the line. The vertices are taken from the
-// lexicographically smallest one on, so that the result depends on the triangle only, not on
-// how a face happens to store it.
+// determinant by Kahan's fma scheme. CGAL's construction works about vertex 0, which put the
+// circumcentre of a thin triangle (a point within 1e-9 of a platen line, its mirror and a far
+// neighbour) up to 1e-8 off the line. The vertices are taken from the lexicographically
+// smallest one on, so that the result depends on the triangle only, not on how a face
+// happens to store it.
 Pt circumcentre(const Delaunay::Face_handle& f) {
   const Point* v[3] = {&f->vertex(0)->point(), &f->vertex(1)->point(), &f->vertex(2)->point()};
   std::rotate(v, std::min_element(v, v + 3, [](auto a, auto b) { return *a < *b; }), v + 3);
@@ -243,10 +243,11 @@ class StripCells {
     for (std::size_t i = 0; i < asked_.size(); ++i) in_[i] = asked_[i];
   }
 
-  // Areas of the real cells listed in `todo`. A cell whose vertex circles (the empty circles
-  // of its Delaunay faces, clipped to the band) hold a copy not yet inserted stays in `todo`,
-  // and that copy is gathered for insert_pending(). `margin`: every copy of a point within
-  // it of an end is in (a fast way to rule out the rest). Returns whether `todo` is empty.
+  // Areas of the real cells listed in `todo`. A cell stays in `todo` if a copy not yet
+  // inserted lies in one of its vertex circles (about a vertex of the clipped cell, through
+  // the cell's point); those copies are gathered for insert_pending(). `margin`: the copies
+  // of the points within it of an end are all in, so circles that stay inside
+  // [-margin, width + margin] need no search. Returns whether `todo` is empty.
   bool areas(std::vector<double>& area, std::vector<std::size_t>& todo, double margin) {
     // Insertions flip faces in place, so the cached circumcentres are dropped each round.
     for (auto f = tri_.all_faces_begin(); f != tri_.all_faces_end(); ++f) f->info().centre = -1;
@@ -274,7 +275,7 @@ class StripCells {
         const double r2 = (v.s - p.s) * (v.s - p.s) + (v.z - p.z) * (v.z - p.z);
         const double r = std::sqrt(r2);
         if (v.s + r - w_ <= margin && r - v.s <= margin) continue;
-        final &= !gather_copies_in_circle(v, r2 * (1 + 1e-9));
+        final &= !gather_copies_in_circle(v, r2 * (1 + 1e-9));  // widened for round-off
       }
       if (!final) todo[left++] = i;
     }

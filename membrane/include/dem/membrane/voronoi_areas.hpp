@@ -18,14 +18,15 @@ struct StripPoint {
 };
 
 struct VoronoiResult {
-  std::vector<double> area;  // cell area of each input point (same order)
-  double total = 0.0;        // sum of the areas
+  std::vector<double> area;     // cell area of each input point (same order)
+  double total = 0.0;           // sum of the areas
   double coverage_error = 0.0;  // |total - width * height| / (width * height)
 };
 
 /// Cell areas of the points on the periodic strip. Throws std::invalid_argument on fewer than
 /// one point, a non-positive width or height, a point outside [z_bottom, z_top], or two points
-/// at the same place (modulo the period).
+/// at the same place (modulo the period). Safe to call from several threads at once; each
+/// thread keeps the triangulation's memory blocks for its next call.
 VoronoiResult strip_voronoi_areas(const std::vector<StripPoint>& points, double width,
                                   double z_bottom, double z_top);
 
