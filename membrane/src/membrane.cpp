@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <stdexcept>
 
@@ -214,6 +215,31 @@ void Membrane::add_forces(Simulation& sim) {
 
 std::vector<std::uint64_t> Membrane::member_ids(const Simulation&) const {
   return member_id_;
+}
+
+void Membrane::write_cells(const Simulation& sim, const std::string& path) const {
+  const ParticleStore& p = sim.particles();
+  const double theta = wedge_angle(p_.sectors), width = theta * radius_;
+  const double zb = sim.walls[p_.bottom_wall].point.z(), zt = sim.walls[p_.top_wall].point.z();
+  std::vector<StripPoint> pts;
+  for (const std::int32_t q : members_) {
+    double phi = std::atan2(p.y[q], p.x[q]);
+    if (phi < 0.0) phi += 2.0 * std::numbers::pi;
+    pts.push_back({std::fmod(radius_ * phi, width), std::clamp(p.z[q], zb, zt)});
+  }
+  if (pts.empty()) return;
+  const VoronoiResult v = strip_voronoi_areas(pts, width, zb, zt, /*with_cells=*/true);
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error(path + ": cannot write");
+  std::fprintf(f, "# step %llu, R_c %.10e m, width %.10e m, z %.10e .. %.10e m, pressure %.6e Pa\n",
+               (unsigned long long)sim.counters().step, radius_, width, zb, zt, p_.pressure);
+  std::fprintf(f, "id,s_m,z_m,area_m2,force_N,vertex,vertex_s_m,vertex_z_m\n");
+  for (std::size_t m = 0; m < pts.size(); ++m)
+    for (std::size_t k = 0; k < v.cells[m].size(); ++k)
+      std::fprintf(f, "%llu,%.10e,%.10e,%.10e,%.10e,%zu,%.10e,%.10e\n",
+                   (unsigned long long)p.id[members_[m]], pts[m].s, pts[m].z, v.area[m],
+                   p_.pressure * v.area[m], k, v.cells[m][k].s, v.cells[m][k].z);
+  std::fclose(f);
 }
 
 }  // namespace dem::membrane

@@ -248,7 +248,8 @@ class StripCells {
   // the cell's point); those copies are gathered for insert_pending(). `margin`: the copies
   // of the points within it of an end are all in, so circles that stay inside
   // [-margin, width + margin] need no search. Returns whether `todo` is empty.
-  bool areas(std::vector<double>& area, std::vector<std::size_t>& todo, double margin) {
+  bool areas(std::vector<double>& area, std::vector<std::size_t>& todo, double margin,
+             std::vector<std::vector<StripPoint>>* cells) {
     // Insertions flip faces in place, so the cached circumcentres are dropped each round.
     for (auto f = tri_.all_faces_begin(); f != tri_.all_faces_end(); ++f) f->info().centre = -1;
     centres_.clear();
@@ -270,6 +271,10 @@ class StripCells {
       clip(tmp_, cell_, zb_, false);
       const Pt p = pts_[i];
       area[i] = polygon_area(cell_, p);
+      if (cells) {
+        (*cells)[i].clear();
+        for (const Pt& v : cell_) (*cells)[i].push_back({v.s, v.z});
+      }
       bool final = true;
       for (const Pt& v : cell_) {
         const double r2 = (v.s - p.s) * (v.s - p.s) + (v.z - p.z) * (v.z - p.z);
@@ -346,7 +351,7 @@ class StripCells {
 }  // namespace
 
 VoronoiResult strip_voronoi_areas(const std::vector<StripPoint>& points, double width,
-                                  double z_bottom, double z_top) {
+                                  double z_bottom, double z_top, bool with_cells) {
   if (points.empty()) throw std::invalid_argument("strip_voronoi_areas: no points");
   if (!(width > 0.0) || !std::isfinite(width))
     throw std::invalid_argument("strip_voronoi_areas: width must be positive and finite");
@@ -399,8 +404,9 @@ VoronoiResult strip_voronoi_areas(const std::vector<StripPoint>& points, double 
   std::iota(todo.begin(), todo.end(), std::size_t{0});
   // Each round inserts at least one more copy, so this ends; a cell that passed is final,
   // as the copies added later lie outside its vertex circles.
+  if (with_cells) out.cells.assign(pts.size(), {});
   do cells.insert_pending();
-  while (!cells.areas(out.area, todo, margin));
+  while (!cells.areas(out.area, todo, margin, with_cells ? &out.cells : nullptr));
 
   // Neumaier summation: the total is compared with width * height to ~1e-15.
   double sum = 0.0, comp = 0.0;

@@ -140,6 +140,8 @@ void Outputs::write_frame(const Simulation& sim) {
   if (!dump_) return;
   fill_frame(sim, frame_);
   dump_->write(frame_);
+  // The membrane on S' at the latest frame (tools/plot_membrane.py draws it).
+  if (membrane_) membrane_->write_cells(sim, (fs::path(dir_) / "membrane_cells.csv").string());
 }
 
 void Outputs::maybe_write(const Simulation& sim) {

@@ -79,6 +79,9 @@ class Membrane : public ForceContributor {
   double total_force() const { return total_force_; }
   /// Lateral area of the unrolled surface S' at the last update [m^2].
   double lateral_area() const { return lateral_area_; }
+  /// Writes the current membrane on S' as CSV: one row per cell vertex
+  /// (id, s, z of the sphere, its area and force, vertex index, vertex s and z).
+  void write_cells(const Simulation& sim, const std::string& path) const;
   /// Log of every update so far.
   const std::vector<MembraneUpdate>& history() const { return history_; }
 

@@ -21,6 +21,9 @@ struct VoronoiResult {
   std::vector<double> area;     // cell area of each input point (same order)
   double total = 0.0;           // sum of the areas
   double coverage_error = 0.0;  // |total - width * height| / (width * height)
+  /// The clipped cells (vertices in order, s not wrapped: a cell at an end reaches past
+  /// 0 or width), filled only when asked for (for plots like the paper's Fig. 3b).
+  std::vector<std::vector<StripPoint>> cells;
 };
 
 /// Cell areas of the points on the periodic strip. Throws std::invalid_argument on fewer than
@@ -28,6 +31,6 @@ struct VoronoiResult {
 /// at the same place (modulo the period). Safe to call from several threads at once; each
 /// thread keeps the triangulation's memory blocks for its next call.
 VoronoiResult strip_voronoi_areas(const std::vector<StripPoint>& points, double width,
-                                  double z_bottom, double z_top);
+                                  double z_bottom, double z_top, bool with_cells = false);
 
 }  // namespace dem::membrane
