@@ -121,24 +121,13 @@ TEST(Membrane, UpdatePolicyFiresOnEachTriggerAndNotOtherwise) {
 }
 
 TEST(Membrane, BitIdenticalAcrossThreadCounts) {
-  auto run = [](int threads) {
-    omp_set_num_threads(threads);
+  dem::test::expect_same_bits_across_threads([] {
     Confined c;
     confined(c, 2e4, 0.05, 0.0003, 1);
     c.sim.run(600);  // several membrane updates (the loose packing moves fast)
-    const auto& w = c.sim.particles();
-    std::vector<double> out;
-    for (const auto* a : {&w.x, &w.y, &w.z, &w.vx})
-      out.insert(out.end(), a->begin(), a->begin() + w.n_real);
     EXPECT_GT(c.membrane->updates(), 2u);
+    auto out = dem::test::state_bits(c.sim.particles());
     out.push_back(double(c.membrane->updates()));
-    omp_set_num_threads(omp_get_num_procs());
     return out;
-  };
-  const auto one = run(1);
-  for (int t : {2, 4}) {
-    const auto other = run(t);
-    ASSERT_EQ(one.size(), other.size());
-    EXPECT_EQ(std::memcmp(one.data(), other.data(), one.size() * sizeof(double)), 0) << t;
-  }
+  });
 }

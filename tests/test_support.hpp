@@ -1,5 +1,9 @@
 // Helpers shared by the engine tests: materials and small programmatic scenes.
 #pragma once
+#include <gtest/gtest.h>
+#include <omp.h>
+
+#include <cstring>
 #include <numbers>
 #include <random>
 
@@ -102,6 +106,33 @@ inline std::vector<Sphere> wedge_spheres(int n, int count, unsigned seed, bool o
     out.push_back({x, v, 5.0 * Vec3(2 * u(rng) - 1, 2 * u(rng) - 1, 2 * u(rng) - 1), r});
   }
   return out;
+}
+
+/// The state a determinism test compares: real-sphere positions, velocities and spins.
+inline std::vector<double> state_bits(const ParticleStore& p) {
+  std::vector<double> out;
+  for (const auto* a : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz})
+    out.insert(out.end(), a->begin(), a->begin() + p.n_real);
+  return out;
+}
+
+/// Runs `run` (which returns the state to compare) at 1 thread and at each of `threads`,
+/// and expects the same bits every time.
+template <class Run>
+void expect_same_bits_across_threads(Run run, std::initializer_list<int> threads = {2, 4}) {
+  auto at = [&](int t) {
+    omp_set_num_threads(t);
+    auto out = run();
+    omp_set_num_threads(omp_get_num_procs());
+    return out;
+  };
+  const std::vector<double> one = at(1);
+  for (int t : threads) {
+    const std::vector<double> other = at(t);
+    ASSERT_EQ(one.size(), other.size()) << t << " threads";
+    EXPECT_EQ(std::memcmp(one.data(), other.data(), one.size() * sizeof(double)), 0)
+        << t << " threads";
+  }
 }
 
 }  // namespace dem::test

@@ -248,24 +248,12 @@ TEST(Wedge, CrossingBackAndForthConservesEnergyAndAngularMomentum) {
 }
 
 TEST(Wedge, BitIdenticalAcrossThreadCounts) {
-  auto run = [](int threads) {
-    omp_set_num_threads(threads);
+  dem::test::expect_same_bits_across_threads([] {
     Pair p;
     build(p, 4, true, 20.0, 9, /*min_per_thread=*/1);
     p.wedge.run(400);
-    const auto& w = p.wedge.particles();
-    std::vector<double> out;
-    for (const auto* a : {&w.x, &w.y, &w.z, &w.vx, &w.wz})
-      out.insert(out.end(), a->begin(), a->begin() + w.n_real);
-    omp_set_num_threads(omp_get_num_procs());
-    return out;
-  };
-  const auto one = run(1);
-  for (int t : {2, 4}) {
-    const auto other = run(t);
-    ASSERT_EQ(one.size(), other.size());
-    EXPECT_EQ(std::memcmp(one.data(), other.data(), one.size() * sizeof(double)), 0) << t;
-  }
+    return dem::test::state_bits(p.wedge.particles());
+  });
 }
 
 TEST(RadialWalls, FrictionlessPushesNormallyAndFrictionCapsAtFbd) {
