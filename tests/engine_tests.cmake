@@ -8,3 +8,4 @@ add_test(NAME cli_end_to_end COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh
          $<TARGET_FILE:dem> ${PROJECT_SOURCE_DIR})
 dem_add_test(test_wedge SOURCES test_wedge.cpp LIBS dem_boundaries)
 dem_add_test(test_membrane SOURCES test_membrane.cpp LIBS dem_membrane dem_boundaries)
+dem_add_test(test_stability SOURCES test_stability.cpp LIBS dem_engine)

@@ -156,13 +156,27 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
   sim.timers().reset();
   Progress progress(log, scene.steps, scene.output.progress_seconds, opt.quiet);
   const auto t0 = std::chrono::steady_clock::now();
-  for (std::uint64_t s = 0; s < scene.steps; ++s) {
-    sim.step();
-    if (out) {
-      ScopedPhase sp(sim.timers(), Phase::Output);
-      out->maybe_write(sim);
+  StabilityGuard guard(sim, scene.stability);
+  const std::uint64_t check = scene.stability.check_interval;
+  try {
+    if (check > 0) guard.check(sim);  // a bad start (deep overlaps, NaN) stops at once
+    for (std::uint64_t s = 0; s < scene.steps; ++s) {
+      sim.step();
+      if (out) {
+        ScopedPhase sp(sim.timers(), Phase::Output);
+        out->maybe_write(sim);
+      }
+      if (check > 0 && (s + 1) % check == 0) {
+        ScopedPhase sp(sim.timers(), Phase::Output);
+        guard.check(sim);
+      }
+      progress.update(s + 1, sim.particles().size());
     }
-    progress.update(s + 1, sim.particles().size());
+  } catch (const StabilityError&) {
+    // Keep what was written: close the outputs whole, then report.
+    progress.finish();
+    if (out) out->close();
+    throw;
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   progress.finish();

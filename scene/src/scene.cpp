@@ -332,6 +332,20 @@ std::unique_ptr<Scene> load_scene(const std::string& path) {
   s.require(sim.params.global_damping >= 0.0, "global_damping", "must be >= 0");
   s.finish();
 
+  if (top.has("stability")) {
+    const TableReader t = top.table("stability");
+    StabilityLimits& l = sc->stability;
+    l.max_overlap_fraction = t.number_or("max_overlap_fraction", l.max_overlap_fraction);
+    t.require(l.max_overlap_fraction > 0.0, "max_overlap_fraction", "must be positive");
+    l.energy_growth = t.number_or("energy_growth", l.energy_growth);
+    t.require(l.energy_growth > 1.0, "energy_growth", "must be > 1");
+    l.domain_margin = t.number_or("domain_margin", l.domain_margin);
+    t.require(l.domain_margin >= 0.0, "domain_margin", "must be >= 0");
+    const std::int64_t ci = t.integer_or("check_interval", std::int64_t(l.check_interval));
+    t.require(ci >= 0, "check_interval", "must be >= 0");
+    l.check_interval = std::uint64_t(ci);
+    t.finish();
+  }
   if (top.has("output")) {
     const TableReader o = top.table("output");
     const std::int64_t ts = o.integer_or("timeseries_interval", 0);

@@ -42,6 +42,13 @@ check "bad scene message" grep -q "unknown_key.toml:5: \[simulation\] key 'stepz
 check "missing scene exit code" test $rc -eq 2
 check "missing scene message" grep -q "none.toml: file not found" "$tmp/err"
 
+# An unstable run stops with its own exit code and message, keeping what it wrote.
+"$dem" run "$src/tests/data/scenes/unstable_dt.toml" --out "$tmp/unstable" --quiet 2>"$tmp/err"; rc=$?
+check "unstable run exit code 3 (got $rc)" test $rc -eq 3
+check "unstable run message" grep -q "dem: stopped: step [0-9]* (t = .*dt_rayleigh_fraction" "$tmp/err"
+check "unstable run kept its time series" test "$(wc -l < "$tmp/unstable/timeseries.csv")" -gt 1
+check "unstable run kept its dump frames" "$dem" info "$tmp/unstable/dump.bin"
+
 # info and export-vtk on the dump.
 check "info" "$dem" info "$tmp/t2/dump.bin"
 check "export-vtk" "$dem" export-vtk "$tmp/t2/dump.bin" --out "$tmp/vtk"

@@ -55,6 +55,9 @@ int main(int argc, char** argv) {
     if (*run) return cmd_run(scene_file, out_dir, threads, overwrite, quiet);
     if (*info) return dem::cli::cmd_info(dump_path);
     if (*vtk) return dem::cli::cmd_export_vtk(dump_path, out_dir, overwrite);
+  } catch (const dem::StabilityError& e) {
+    std::fprintf(stderr, "dem: stopped: %s\n", e.what());
+    return 3;
   } catch (const dem::scene::InputError& e) {
     std::fprintf(stderr, "dem: error: %s\n", e.what());
     return 2;

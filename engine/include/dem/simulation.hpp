@@ -76,6 +76,7 @@ class Simulation {
   const GhostSource* ghost_source() const { return ghosts_.get(); }
   void add_force_contributor(std::shared_ptr<ForceContributor> c);
   void add_step_hook(std::shared_ptr<StepHook> h);
+  bool has_force_contributors() const { return !contributors_.empty(); }
 
   /// Computes masses, chooses the kernel, builds the neighbour list and the first forces.
   /// Must be called once after set-up and before step().

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "dem/simulation.hpp"
+#include "dem/stability.hpp"
 
 namespace dem::membrane {
 class Membrane;
@@ -28,6 +29,7 @@ struct Scene {
   OutputConfig output;
   double dt_rayleigh_fraction = 0.0;             // > 0 when the step was given as a fraction
   std::shared_ptr<membrane::Membrane> membrane;  // the scene's membrane, if it has one
+  StabilityLimits stability;
 };
 
 /// Loads and assembles a scene; throws InputError naming file, key and line.
