@@ -73,4 +73,26 @@ BENCHMARK(BM_Pairs)
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
 }  // namespace
+namespace {
+// The pair kernel instance per feature set on the same packing (1 thread): the cost of what a
+// scene does not need (issue "Fast and accurate", §3). Arg: friction*4 + rotation*2 + damping.
+void BM_KernelVariant(benchmark::State& st) {
+  auto sc = peer_scene(1);
+  const int k = int(st.range(0));
+  sc->sim.force_features(dem::KernelFeatures{(k & 4) != 0, (k & 2) != 0, (k & 1) != 0});
+  for (auto _ : st) sc->sim.run_phase(dem::Phase::Contact);
+  st.SetLabel(std::string((k & 4) ? "friction " : "frictionless ") +
+              ((k & 2) ? "rotation " : "no-rotation ") + ((k & 1) ? "damping" : "no-damping"));
+  st.counters["pairs/s"] = benchmark::Counter(double(sc->sim.pairs().size()),
+                                              benchmark::Counter::kIsIterationInvariantRate);
+}
+BENCHMARK(BM_KernelVariant)
+    ->Arg(7)
+    ->Arg(6)
+    ->Arg(1)
+    ->Arg(0)
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+}  // namespace
+
 BENCHMARK_MAIN();

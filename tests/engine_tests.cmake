@@ -9,3 +9,4 @@ add_test(NAME cli_end_to_end COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh
 dem_add_test(test_wedge SOURCES test_wedge.cpp LIBS dem_boundaries)
 dem_add_test(test_membrane SOURCES test_membrane.cpp LIBS dem_membrane dem_boundaries)
 dem_add_test(test_stability SOURCES test_stability.cpp LIBS dem_engine)
+dem_add_test(test_kernel_variants SOURCES test_kernel_variants.cpp LIBS dem_engine)

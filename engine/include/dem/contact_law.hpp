@@ -105,7 +105,9 @@ inline ContactForce hertz_mindlin(double nx, double ny, double nz, double delta,
       fty -= gt * vty;
       ftz -= gt * vtz;
       const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
-      const double cap = ft2 > fcrit * fcrit ? fcrit / std::sqrt(ft2) : 1.0;
+      // (A sliding force is already on the cap: rescaling it again would only add
+      // round-off, and the kernel without damping must give the same bits.)
+      const double cap = !slide && ft2 > fcrit * fcrit ? fcrit / std::sqrt(ft2) : 1.0;
       ftx *= cap;
       fty *= cap;
       ftz *= cap;
