@@ -16,8 +16,9 @@ SIZES=${SIZES:-"4000 16000"}
 MPIRUN="mpirun --allow-run-as-root -np 2"
 export OMP_NUM_THREADS=1
 configs="ours_t1 ours_t2"
-command -v lmp >/dev/null && configs="$configs lammps-granular_np1 lammps-granular_np2 lammps-granhh_np1 lammps-granhh_np2"
-command -v liggghts >/dev/null && configs="$configs liggghts_np1 liggghts_np2"
+if [ -n "${CONFIGS:-}" ]; then configs=$CONFIGS; fi
+[ -z "${CONFIGS:-}" ] && command -v lmp >/dev/null && configs="$configs lammps-granular_np1 lammps-granular_np2 lammps-granhh_np1 lammps-granhh_np2"
+[ -z "${CONFIGS:-}" ] && command -v liggghts >/dev/null && configs="$configs liggghts_np1 liggghts_np2"
 steps_for() { [ -n "${STEPS:-}" ] && echo "$STEPS" || { [ "$1" = 4000 ] && echo 30000 || echo 10000; }; }
 scene_for() { [ "$1" = 4000 ] && echo "$ROOT/scenes/bench/peer-4k.toml" || echo "$ROOT/scenes/bench/peer-16k.toml"; }
 for rep in $(seq 1 "$REPS"); do
