@@ -31,7 +31,8 @@ target_compile_options(dem_options INTERFACE
   -Wall -Wextra -Wpedantic -ffp-contract=off -fno-math-errno
   $<$<BOOL:${DEM_NATIVE}>:-march=native>)
 if(DEM_SANITIZE)
-  target_compile_options(dem_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer -O1 -g)
+  target_compile_options(dem_options INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=undefined
+                         -fno-omit-frame-pointer -O1 -g)
   target_link_options(dem_options INTERFACE -fsanitize=address,undefined)
 endif()
 
