@@ -27,23 +27,32 @@ std::pair<std::ptrdiff_t, std::ptrdiff_t> own_pair_range(const PairList& pl, std
   return {pl.i_begin[a], pl.i_begin[b]};
 }
 
+// The per-sphere arrays the contact loops read (both loops are `omp simd`, which already
+// promises the compiler that iterations do not alias).
+struct SphereArrays {
+  const double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz, *rad, *im;
+  const std::uint32_t* mat;
+  explicit SphereArrays(const ParticleStore& p)
+      : x(p.x.data()),
+        y(p.y.data()),
+        z(p.z.data()),
+        vx(p.vx.data()),
+        vy(p.vy.data()),
+        vz(p.vz.data()),
+        wx(p.wx.data()),
+        wy(p.wy.data()),
+        wz(p.wz.data()),
+        rad(p.radius.data()),
+        im(p.inv_mass.data()),
+        mat(p.material.data()) {}
+};
+
 // The pair loop. Multi: the coefficients are gathered per pair from the SoA table
 // (row-major by material pair); otherwise they are loop invariants (one material), kept in
 // scalars so that the loop vectorises.
 template <bool F, bool R, bool D, bool Multi>
 void pair_loop(const ParticleStore& p, PairList& pl, double dt, const CoefTable& t) {
-  const double* __restrict x = p.x.data();
-  const double* __restrict y = p.y.data();
-  const double* __restrict z = p.z.data();
-  const double* __restrict vx = p.vx.data();
-  const double* __restrict vy = p.vy.data();
-  const double* __restrict vz = p.vz.data();
-  const double* __restrict wx = p.wx.data();
-  const double* __restrict wy = p.wy.data();
-  const double* __restrict wz = p.wz.data();
-  const double* __restrict rad = p.radius.data();
-  const double* __restrict im = p.inv_mass.data();
-  const std::uint32_t* __restrict mat = p.material.data();
+  const SphereArrays a(p);
   const std::int32_t* __restrict pi = pl.i.data();
   const std::int32_t* __restrict pj = pl.j.data();
   double* __restrict sx = pl.sx.data();
@@ -58,7 +67,6 @@ void pair_loop(const ParticleStore& p, PairList& pl, double dt, const CoefTable&
   double* __restrict tjx = pl.tjx.data();
   double* __restrict tjy = pl.tjy.data();
   double* __restrict tjz = pl.tjz.data();
-  const std::ptrdiff_t np = static_cast<std::ptrdiff_t>(pl.size());
   const std::uint32_t nmat = t.nmat;
   const double* __restrict ckn = t.kn.data();
   const double* __restrict ckt = t.kt.data();
@@ -73,25 +81,25 @@ void pair_loop(const ParticleStore& p, PairList& pl, double dt, const CoefTable&
 #pragma omp simd
   for (std::ptrdiff_t k = k_begin; k < k_end; ++k) {
     const std::int32_t i = pi[k], j = pj[k];
-    const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+    const double dx = a.x[i] - a.x[j], dy = a.y[i] - a.y[j], dz = a.z[i] - a.z[j];
     const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
     const double inv_r = 1.0 / r;
     const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
-    const double ri = rad[i], rj = rad[j];
+    const double ri = a.rad[i], rj = a.rad[j];
     const double delta = ri + rj - r;
     const double r_star = ri * rj / (ri + rj);
-    const double ims = im[i] + im[j];
+    const double ims = a.im[i] + a.im[j];
     const double m_star = ims > 0.0 ? 1.0 / ims : 0.0;
     const double arm_i = ri - 0.5 * delta, arm_j = rj - 0.5 * delta;
     double wrx = 0, wry = 0, wrz = 0;
     if constexpr (R) {
-      wrx = arm_i * wx[i] + arm_j * wx[j];
-      wry = arm_i * wy[i] + arm_j * wy[j];
-      wrz = arm_i * wz[i] + arm_j * wz[j];
+      wrx = arm_i * a.wx[i] + arm_j * a.wx[j];
+      wry = arm_i * a.wy[i] + arm_j * a.wy[j];
+      wrz = arm_i * a.wz[i] + arm_j * a.wz[j];
     }
     ContactCoef c{kn0, kt0, cn0, ct0, mu0};
     if constexpr (Multi) {
-      const std::uint32_t m = mat[i] * nmat + mat[j];
+      const std::uint32_t m = a.mat[i] * nmat + a.mat[j];
       c = ContactCoef{ckn[m], ckt[m], ccn[m], cct[m], cmu[m]};
     }
     double s0 = 0, s1 = 0, s2 = 0;
@@ -101,8 +109,8 @@ void pair_loop(const ParticleStore& p, PairList& pl, double dt, const CoefTable&
       s2 = sz[k];
     }
     const ContactForce f =
-        hertz_mindlin<F, R, D>(nx, ny, nz, delta, vx[i] - vx[j], vy[i] - vy[j], vz[i] - vz[j], wrx,
-                               wry, wrz, r_star, m_star, c, dt, s0, s1, s2);
+        hertz_mindlin<F, R, D>(nx, ny, nz, delta, a.vx[i] - a.vx[j], a.vy[i] - a.vy[j],
+                               a.vz[i] - a.vz[j], wrx, wry, wrz, r_star, m_star, c, dt, s0, s1, s2);
     fx[k] = f.fx;
     fy[k] = f.fy;
     fz[k] = f.fz;
@@ -124,7 +132,6 @@ void pair_loop(const ParticleStore& p, PairList& pl, double dt, const CoefTable&
       tjz[k] = -arm_j * cz;
     }
   }
-  (void)np;
 #pragma omp barrier
 }
 
@@ -149,18 +156,7 @@ void wall_loop(const ParticleStore& p, WallContactList& wc, const PlanarWall& w,
   const double u_min = w.u_min, u_max = w.u_max, v_min = w.v_min, v_max = w.v_max;
   const bool bounded = w.bounded();
   const std::uint32_t nmat = t.nmat, wmat = w.material;
-  const double* __restrict x = p.x.data();
-  const double* __restrict y = p.y.data();
-  const double* __restrict z = p.z.data();
-  const double* __restrict vx = p.vx.data();
-  const double* __restrict vy = p.vy.data();
-  const double* __restrict vz = p.vz.data();
-  const double* __restrict wx = p.wx.data();
-  const double* __restrict wy = p.wy.data();
-  const double* __restrict wz = p.wz.data();
-  const double* __restrict rad = p.radius.data();
-  const double* __restrict im = p.inv_mass.data();
-  const std::uint32_t* __restrict mat = p.material.data();
+  const SphereArrays a(p);
   const std::int32_t* __restrict part = wc.particle.data();
   double* __restrict sx = wc.sx.data();
   double* __restrict sy = wc.sy.data();
@@ -185,29 +181,29 @@ void wall_loop(const ParticleStore& p, WallContactList& wc, const PlanarWall& w,
 #pragma omp simd
   for (std::int32_t c = c0; c < c1; ++c) {
     const std::int32_t i = part[c];
-    const double ex = x[i] - px, ey = y[i] - py, ez = z[i] - pz;
+    const double ex = a.x[i] - px, ey = a.y[i] - py, ez = a.z[i] - pz;
     const double dist = ex * nx + ey * ny + ez * nz;
-    double delta = rad[i] - dist;
+    double delta = a.rad[i] - dist;
     if (bounded) {
       const double u = ex * ux + ey * uy + ez * uz;
       const double v = ex * qx + ey * qy + ez * qz;
       const bool inside = u >= u_min && u <= u_max && v >= v_min && v <= v_max;
       delta = inside ? delta : -1.0;
     }
-    const double arm = rad[i] - 0.5 * delta;
+    const double arm = a.rad[i] - 0.5 * delta;
     double wrx = 0, wry = 0, wrz = 0;
     if constexpr (R) {
-      wrx = arm * wx[i];
-      wry = arm * wy[i];
-      wrz = arm * wz[i];
+      wrx = arm * a.wx[i];
+      wry = arm * a.wy[i];
+      wrz = arm * a.wz[i];
     }
-    const double m_star = im[i] > 0.0 ? 1.0 / im[i] : 0.0;
-    const std::uint32_t m = mat[i] * nmat + wmat;
+    const double m_star = a.im[i] > 0.0 ? 1.0 / a.im[i] : 0.0;
+    const std::uint32_t m = a.mat[i] * nmat + wmat;
     const ContactCoef cf{ckn[m], ckt[m], ccn[m], cct[m], cmu[m]};
     double s0 = sx[c], s1 = sy[c], s2 = sz[c];
     const ContactForce f =
-        hertz_mindlin<F, R, D>(nx, ny, nz, delta, vx[i] - wvx, vy[i] - wvy, vz[i] - wvz, wrx, wry,
-                               wrz, rad[i], m_star, cf, dt, s0, s1, s2);
+        hertz_mindlin<F, R, D>(nx, ny, nz, delta, a.vx[i] - wvx, a.vy[i] - wvy, a.vz[i] - wvz, wrx,
+                               wry, wrz, a.rad[i], m_star, cf, dt, s0, s1, s2);
     sx[c] = s0;
     sy[c] = s1;
     sz[c] = s2;

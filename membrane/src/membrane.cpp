@@ -97,7 +97,6 @@ double Membrane::radial_stress(const Simulation& sim) const {
 void Membrane::update(Simulation& sim, const std::string& trigger) {
   const ParticleStore& p = sim.particles();
   const std::size_t nr = p.n_real;
-  const std::size_t nt = p.total();
   MembraneUpdate u;
   u.step = sim.counters().step;
   u.trigger = trigger;
@@ -130,7 +129,6 @@ void Membrane::update(Simulation& sim, const std::string& trigger) {
     const std::size_t owner = std::size_t(j) < nr ? std::size_t(j) : p.ghost_owner[j - nr];
     if ((-n).dot(radial_unit(std::size_t(j))) > cos_out) outer[owner] = true;
   }
-  (void)nt;
   std::vector<double> rho(nr), z(nr), r(nr);
   for (std::size_t q = 0; q < nr; ++q) {
     rho[q] = std::hypot(p.x[q], p.y[q]);
