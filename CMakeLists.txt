@@ -42,6 +42,7 @@ add_subdirectory(boundaries)
 add_subdirectory(membrane)
 add_subdirectory(analysis)
 add_subdirectory(scene)
+add_subdirectory(specimen)
 add_subdirectory(tools)
 
 if(DEM_BUILD_TESTS)

@@ -69,6 +69,13 @@ void Simulation::compute_masses() {
   }
 }
 
+void Simulation::scale_radii(double factor) {
+  if (!(factor > 0.0)) throw std::invalid_argument("scale_radii: factor must be positive");
+  for (std::size_t q = 0; q < p_.n_real; ++q) p_.radius[q] *= factor;
+  if (initialised_) compute_masses();
+  rebuild_requested_ = true;
+}
+
 void Simulation::initialise() {
   if (initialised_) return;
   if (!(params.dt > 0.0)) throw std::invalid_argument("time step must be positive");

@@ -211,6 +211,19 @@ void Membrane::add_forces(Simulation& sim) {
   total_force_ = total;
 }
 
+double Membrane::envelope_area(const Simulation& sim) const {
+  const ParticleStore& p = sim.particles();
+  double sum = 0.0, weight = 0.0;
+  for (std::size_t m = 0; m < members_.size(); ++m) {
+    const std::int32_t q = members_[m];
+    if (q < 0) continue;
+    const double e = std::hypot(p.x[q], p.y[q]) + p.radius[q];
+    sum += area_[m] * e * e;
+    weight += area_[m];
+  }
+  return weight > 0.0 ? 0.5 * wedge_angle(p_.sectors) * sum / weight : 0.0;
+}
+
 std::vector<std::uint64_t> Membrane::member_ids(const Simulation&) const {
   return member_id_;
 }

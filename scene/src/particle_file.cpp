@@ -50,14 +50,18 @@ std::vector<ParticleRecord> read_particle_file(const std::string& path) {
   return out;
 }
 
-void write_particle_file(const std::string& path, const std::vector<ParticleRecord>& p) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
+void write_particle_file(const std::string& path, const std::vector<ParticleRecord>& p,
+                         const std::vector<std::string>& header) {
+  const std::string tmp = path + ".tmp";
+  std::FILE* f = std::fopen(tmp.c_str(), "w");
   if (!f) throw InputError(path + ": cannot write particle file");
+  for (const auto& h : header) std::fprintf(f, "# %s\n", h.c_str());
   std::fprintf(f, "# x y z r [m]\n");
   for (const auto& r : p)
     std::fprintf(f, "%.17g %.17g %.17g %.17g\n", r.position.x(), r.position.y(), r.position.z(),
                  r.radius);
   if (std::fclose(f) != 0) throw InputError(path + ": error writing particle file");
+  std::filesystem::rename(tmp, path);
 }
 
 }  // namespace dem::scene

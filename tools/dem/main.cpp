@@ -4,6 +4,7 @@
 #include <exception>
 #include <string>
 
+#include "cmd_generate.hpp"
 #include "commands_io.hpp"
 #include "dem/scene/runner.hpp"
 #include "dem/scene/scene.hpp"
@@ -50,9 +51,19 @@ int main(int argc, char** argv) {
   vtk->add_option("--out", out_dir, "Output folder")->required();
   vtk->add_flag("--overwrite", overwrite, "Allow an existing non-empty output folder");
 
+  std::string spec_file, out_file;
+  auto* gen = app.add_subcommand("generate", "Generate a specimen at a target void ratio");
+  gen->add_option("SPEC", spec_file, "Generation spec (TOML, docs/specimen-generation.md)")
+      ->required();
+  gen->add_option("--out", out_file, "Particle file to write (x y z r)")->required();
+  gen->add_option("--threads", threads, "OpenMP threads (default: all cores)")
+      ->check(CLI::PositiveNumber);
+  gen->add_flag("--overwrite", overwrite, "Replace an existing file");
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) return cmd_run(scene_file, out_dir, threads, overwrite, quiet);
+    if (*gen) return dem::cli::cmd_generate(spec_file, out_file, threads, overwrite);
     if (*info) return dem::cli::cmd_info(dump_path);
     if (*vtk) return dem::cli::cmd_export_vtk(dump_path, out_dir, overwrite);
   } catch (const dem::StabilityError& e) {

@@ -95,6 +95,10 @@ class Simulation {
   void run(std::uint64_t steps);
   /// Forces a neighbour rebuild at the next step.
   void request_rebuild() { rebuild_requested_ = true; }
+  /// Multiplies every radius by `factor` (radius expansion during specimen generation),
+  /// with masses and inertias following, and rebuilds the neighbour list at the next step.
+  /// Contact springs are kept: Mindlin's stiffness follows the new overlap by itself.
+  void scale_radii(double factor);
   /// The phases of a step on their own, for benchmarks and tests.
   void rebuild();
   void compute_forces();

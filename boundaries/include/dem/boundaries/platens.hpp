@@ -26,6 +26,10 @@ class ServoPlaten : public StepHook {
   /// Normal force the spheres exert on the wall (compression positive).
   static double normal_force(const Simulation& sim, std::size_t wall);
   double target_force() const { return stress_ * area_; }
+  /// The area the stress acts on (the specimen's current cross-section) [m^2].
+  void set_area(double area) { area_ = area; }
+  void set_stress(double stress) { stress_ = stress; }
+  double stress() const { return stress_; }
 
  private:
   std::size_t wall_;

@@ -75,6 +75,10 @@ class Membrane : public ForceContributor {
   /// Ids and areas of the current membrane spheres (for dumps and plots).
   std::vector<std::uint64_t> member_ids(const Simulation& sim) const;
   const std::vector<double>& member_areas() const { return area_; }
+  /// Cross-sectional area of the specimen from the membrane spheres: theta/2 times the
+  /// cell-area-weighted mean of (rho + r)^2 over the membrane spheres, rho the distance of a
+  /// centre from the axis and r its radius (the outer envelope the membrane wraps).
+  double envelope_area(const Simulation& sim) const;
   /// Total membrane force magnitude applied in the last step [N].
   double total_force() const { return total_force_; }
   /// Lateral area of the unrolled surface S' at the last update [m^2].

@@ -16,6 +16,9 @@ struct ParticleRecord {
 };
 
 std::vector<ParticleRecord> read_particle_file(const std::string& path);
-void write_particle_file(const std::string& path, const std::vector<ParticleRecord>& p);
+/// Writes "x y z r" lines (17 digits) after the header lines (each written behind "# "),
+/// to a temporary file renamed into place, so a reader never sees half a file.
+void write_particle_file(const std::string& path, const std::vector<ParticleRecord>& p,
+                         const std::vector<std::string>& header = {});
 
 }  // namespace dem::scene

@@ -1,0 +1,36 @@
+// The state of a cylindrical (or wedge) specimen between two platens inside the membrane:
+// the quantities of SPEC.md §5 that generation, consolidation and shearing report.
+//
+// Volume: the platen gap times the cross-sectional area A = theta/2 <(rho + r)^2>, the
+// cell-area-weighted mean over the membrane spheres of the squared outer envelope radius
+// (Membrane::envelope_area). Void ratio e = V / V_s - 1, V_s the spheres' volume (a sphere on
+// the axis of an n-sector wedge counts 1/n). Coordination: 2 x sphere-sphere contacts per
+// sphere (Simulation::pair_weight / particle_weight).
+#pragma once
+#include <cstddef>
+
+#include "dem/membrane/membrane.hpp"
+#include "dem/simulation.hpp"
+
+namespace dem::scene {
+
+struct SpecimenState {
+  double height = 0.0;        // platen gap [m]
+  double area = 0.0;          // cross-section from the membrane envelope [m^2]
+  double volume = 0.0;        // area * height [m^3]
+  double solid_volume = 0.0;  // [m^3]
+  double void_ratio = 0.0;
+  double coordination = 0.0;
+  double top_force = 0.0, bottom_force = 0.0;  // normal forces on the platens, compression + [N]
+  double radial_stress = 0.0;                  // the membrane's internal radial stress [Pa]
+  double mean_stress = 0.0;                    // tr(sum f (x) l) / (3 V) [Pa]
+  double envelope_radius(double theta) const;  // sqrt(2 A / theta) [m]
+};
+
+SpecimenState measure_specimen(const Simulation& sim, const membrane::Membrane& m,
+                               std::size_t bottom_wall, std::size_t top_wall);
+
+/// Sum of sphere volumes, a sphere on a wedge's axis counting 1/n.
+double solid_volume(const Simulation& sim);
+
+}  // namespace dem::scene
