@@ -2,6 +2,6 @@
 # names (walls, later the wedge, membrane and controllers), its outputs, and the run loop.
 add_library(dem_scene src/toml_reader.cpp src/particle_file.cpp src/scene.cpp src/outputs.cpp
   src/runner.cpp
-  src/specimen_state.cpp)
+  src/specimen_state.cpp src/triaxial.cpp)
 target_include_directories(dem_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(dem_scene PUBLIC dem_engine dem_boundaries dem_membrane dem_dumpfile toml11::toml11 dem_options)

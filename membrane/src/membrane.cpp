@@ -211,17 +211,28 @@ void Membrane::add_forces(Simulation& sim) {
   total_force_ = total;
 }
 
-double Membrane::envelope_area(const Simulation& sim) const {
-  const ParticleStore& p = sim.particles();
+namespace {
+// theta/2 times the cell-area-weighted mean of (rho + out * r)^2 over the members.
+double weighted_area(const ParticleStore& p, const std::vector<std::int32_t>& members,
+                     const std::vector<double>& area, double theta, double out) {
   double sum = 0.0, weight = 0.0;
-  for (std::size_t m = 0; m < members_.size(); ++m) {
-    const std::int32_t q = members_[m];
+  for (std::size_t m = 0; m < members.size(); ++m) {
+    const std::int32_t q = members[m];
     if (q < 0) continue;
-    const double e = std::hypot(p.x[q], p.y[q]) + p.radius[q];
-    sum += area_[m] * e * e;
-    weight += area_[m];
+    const double e = std::hypot(p.x[q], p.y[q]) + out * p.radius[q];
+    sum += area[m] * e * e;
+    weight += area[m];
   }
-  return weight > 0.0 ? 0.5 * wedge_angle(p_.sectors) * sum / weight : 0.0;
+  return weight > 0.0 ? 0.5 * theta * sum / weight : 0.0;
+}
+}  // namespace
+
+double Membrane::envelope_area(const Simulation& sim) const {
+  return weighted_area(sim.particles(), members_, area_, wedge_angle(p_.sectors), 1.0);
+}
+
+double Membrane::surface_area(const Simulation& sim) const {
+  return weighted_area(sim.particles(), members_, area_, wedge_angle(p_.sectors), 0.0);
 }
 
 std::vector<std::uint64_t> Membrane::member_ids(const Simulation&) const {

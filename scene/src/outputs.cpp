@@ -81,7 +81,8 @@ void prepare_output_dir(const std::string& dir, bool overwrite) {
                        ": output folder exists and is not empty; choose another --out "
                        "or pass --overwrite");
     if (overwrite)
-      for (const char* f : {"timeseries.csv", "dump.bin", "summary.json", "membrane.csv"})
+      for (const char* f : {"timeseries.csv", "dump.bin", "summary.json", "membrane.csv",
+                            "macro.csv", "membrane_cells.csv", "stress_strain.png"})
         fs::remove(fs::path(dir) / f, ec);
   }
   fs::create_directories(dir, ec);
@@ -144,6 +145,17 @@ void Outputs::write_frame(const Simulation& sim) {
   if (membrane_) membrane_->write_cells(sim, (fs::path(dir_) / "membrane_cells.csv").string());
 }
 
+void Outputs::write_macro(const MacroRow& row) {
+  if (!macro_) {
+    const std::string path = (fs::path(dir_) / "macro.csv").string();
+    macro_ = std::fopen(path.c_str(), "w");
+    if (!macro_) throw InputError(path + ": cannot create");
+    Triaxial::write_header(macro_);
+  }
+  Triaxial::write_row(macro_, row);
+  std::fflush(macro_);
+}
+
 void Outputs::maybe_write(const Simulation& sim) {
   const std::uint64_t s = sim.counters().step;
   if (membrane_ && membrane_->history().size() > logged_) write_membrane_log();
@@ -176,6 +188,8 @@ void Outputs::close() {
   ts_ = nullptr;
   if (log_) std::fclose(log_);
   log_ = nullptr;
+  if (macro_) std::fclose(macro_);
+  macro_ = nullptr;
   if (dump_) dump_->close();
 }
 

@@ -9,6 +9,7 @@
 
 #include "dem/scene/outputs.hpp"
 #include "dem/scene/toml_reader.hpp"
+#include "dem/scene/triaxial.hpp"
 
 namespace dem::scene {
 
@@ -50,6 +51,26 @@ class Progress {
                  tty_ ? "   " : "\n");
     std::fflush(out_);
   }
+  /// A staged run: `fraction` of the current stage done (the stage's elapsed time gives
+  /// its ETA), with a label for the stage.
+  void update_stage(std::uint64_t done, std::size_t n, double fraction, const std::string& label,
+                    bool new_stage) {
+    if (quiet_ || !out_) return;
+    const auto now = clock::now();
+    if (new_stage) stage_start_ = now, stage_steps_ = done;
+    if (std::chrono::duration<double>(now - last_).count() < interval_) return;
+    last_ = now;
+    const double el = std::chrono::duration<double>(now - start_).count();
+    const double st = std::chrono::duration<double>(now - stage_start_).count();
+    const double eta = fraction > 0 ? st * (1.0 - fraction) / fraction : NAN;
+    const double rate = st > 0 ? double(done - stage_steps_) * double(n) / st : 0.0;
+    std::fprintf(out_, "%sstep %llu  %s  elapsed %s  stage ETA %s  %.3g particle-steps/s%s",
+                 tty_ ? "\r" : "", (unsigned long long)done, label.c_str(),
+                 format_duration(el).c_str(), format_duration(eta).c_str(), rate,
+                 tty_ ? "   " : "\n");
+    std::fflush(out_);
+  }
+  /// Ends the current progress line (before a log line, and at the end).
   void finish() {
     if (tty_ && !quiet_) std::fprintf(out_, "\n");
   }
@@ -60,7 +81,8 @@ class Progress {
   std::uint64_t total_;
   double interval_;
   bool quiet_, tty_ = false;
-  clock::time_point start_, last_;
+  clock::time_point start_, last_, stage_start_;
+  std::uint64_t stage_steps_ = 0;
 };
 
 std::string json_escape(const std::string& s) {
@@ -91,6 +113,7 @@ void write_summary(const std::string& path, const Scene& scene, const RunResult&
   std::fprintf(f, "  \"neighbour_rebuilds\": %llu,\n", (unsigned long long)sim.counters().rebuilds);
   std::fprintf(f, "  \"contacts_per_particle\": %.6f,\n", r.contacts_per_particle);
   std::fprintf(f, "  \"mean_stress_pa\": %.6e,\n", r.mean_stress_pa);
+  if (scene.triaxial) scene.triaxial->write_summary(f);
   const KernelFeatures k = sim.features();
   std::fprintf(f, "  \"kernel\": {\"friction\": %s, \"rotation\": %s, \"damping\": %s},\n",
                k.friction ? "true" : "false", k.rotation ? "true" : "false",
@@ -158,19 +181,44 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
   const auto t0 = std::chrono::steady_clock::now();
   StabilityGuard guard(sim, scene.stability);
   const std::uint64_t check = scene.stability.check_interval;
+  std::uint64_t steps_done = 0;
   try {
     if (check > 0) guard.check(sim);  // a bad start (deep overlaps, NaN) stops at once
-    for (std::uint64_t s = 0; s < scene.steps; ++s) {
+    Triaxial* tx = scene.triaxial.get();
+    auto more = [&](std::uint64_t s) {
+      if (tx) return !tx->done() && (scene.steps == 0 || s < scene.steps);
+      return s < scene.steps;
+    };
+    Triaxial::Stage stage = tx ? tx->stage() : Triaxial::Stage::Done;
+    for (; more(steps_done); ++steps_done) {
       sim.step();
       if (out) {
         ScopedPhase sp(sim.timers(), Phase::Output);
         out->maybe_write(sim);
       }
-      if (check > 0 && (s + 1) % check == 0) {
+      if (check > 0 && (steps_done + 1) % check == 0) {
         ScopedPhase sp(sim.timers(), Phase::Output);
         guard.check(sim);
       }
-      progress.update(s + 1, sim.particles().size());
+      if (tx) {
+        ScopedPhase sp(sim.timers(), Phase::Output);
+        if (tx->row_due(sim)) {
+          const MacroRow row = tx->row(sim);
+          tx->record(row);
+          if (out) out->write_macro(row);
+        }
+        const std::string msg = tx->take_log();
+        if (!msg.empty() && log) {
+          progress.finish();
+          std::fputs(msg.c_str(), log);
+        }
+        const bool new_stage = tx->stage() != stage;
+        stage = tx->stage();
+        progress.update_stage(steps_done + 1, sim.particles().size(), tx->progress(), tx->status(),
+                              new_stage);
+      } else {
+        progress.update(steps_done + 1, sim.particles().size());
+      }
     }
   } catch (const StabilityError&) {
     // Keep what was written: close the outputs whole, then report.
@@ -183,13 +231,13 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
   RunResult r;
   r.wall_seconds = wall;
   r.particle_steps_per_second =
-      wall > 0 ? double(scene.steps) * double(sim.particles().size()) / wall : 0.0;
+      wall > 0 ? double(steps_done) * double(sim.particles().size()) / wall : 0.0;
   r.contacts_per_particle = contacts_per_particle(sim);
   r.mean_stress_pa = mean_stress(sim);
   if (log) {
     std::fprintf(log,
                  "done: %llu steps in %.3f s, %.4g particle-steps/s, %llu neighbour rebuilds\n",
-                 (unsigned long long)scene.steps, wall, r.particle_steps_per_second,
+                 (unsigned long long)steps_done, wall, r.particle_steps_per_second,
                  (unsigned long long)sim.counters().rebuilds);
     std::fprintf(log, "timing breakdown:\n");
     double accounted = 0;

@@ -9,6 +9,7 @@
 #include "dem/membrane/membrane.hpp"
 #include "dem/scene/particle_file.hpp"
 #include "dem/scene/toml_reader.hpp"
+#include "dem/scene/triaxial.hpp"
 
 namespace dem::scene {
 
@@ -144,10 +145,23 @@ void read_walls(const TableReader& top, Simulation& sim) {
     w.name = t.string_or("name", "wall" + std::to_string(sim.walls.size()));
     for (const auto& o : sim.walls)
       t.require(o.name != w.name, "name", "wall '" + w.name + "' is defined twice");
-    w.point = t.vec3("point");
     w.normal = t.vec3("normal");
     t.require(w.normal.norm() > 0.0, "normal", "must not be zero");
     w.normal.normalize();
+    // touch: place the plane against the outermost sphere along -normal (a platen on a
+    // generated specimen), instead of giving the point.
+    if (t.has("touch")) {
+      t.require(!t.has("point"), "touch", "give either point or touch, not both");
+      t.require(t.boolean_or("touch", false), "touch", "must be true when given");
+      const ParticleStore& p = sim.particles();
+      t.require(p.size() > 0, "touch", "needs the particles, which come first");
+      double lo = INFINITY;
+      for (std::size_t q = 0; q < p.size(); ++q)
+        lo = std::min(lo, Vec3(p.x[q], p.y[q], p.z[q]).dot(w.normal) - p.radius[q]);
+      w.point = lo * w.normal;
+    } else {
+      w.point = t.vec3("point");
+    }
     const std::string mname = t.string("material");
     t.require(sim.materials.has(mname), "material", "unknown material '" + mname + "'");
     w.material = sim.materials.index_of(mname);
@@ -275,6 +289,60 @@ void read_membrane(const TableReader& top, Scene& sc) {
   sim.add_force_contributor(sc.membrane);
 }
 
+// [triaxial]: consolidation then shearing (triaxial.hpp, docs/scene-format.md).
+void read_triaxial(const TableReader& top, Scene& sc) {
+  if (!top.has("triaxial")) return;
+  const TableReader t = top.table("triaxial");
+  if (!sc.membrane) t.fail("", "a triaxial test needs the [membrane] (it gives sigma3)");
+  if (top.has("platen"))
+    top.fail("platen", "a [triaxial] scene controls its platens itself; remove [[platen]]");
+  const Simulation& sim = sc.sim;
+  TriaxialParams p;
+  p.bottom_wall = wall_index_or(t, sim, "bottom_wall", "bottom");
+  p.top_wall = wall_index_or(t, sim, "top_wall", "top");
+  const auto which = [](const TableReader& r) {
+    const std::string s = r.string_or("platens", "top");
+    r.require(s == "top" || s == "both", "platens", "expected \"top\" or \"both\"");
+    return s == "both";
+  };
+  if (t.has("consolidation")) {
+    const TableReader c = t.table("consolidation");
+    p.consolidate_both = which(c);
+    p.servo_gain = c.number_or("gain", p.servo_gain);
+    c.require(p.servo_gain > 0 && p.servo_gain <= 1, "gain", "must be in (0, 1]");
+    p.servo_max_velocity = c.number_or("max_velocity", p.servo_max_velocity);
+    c.require(p.servo_max_velocity > 0, "max_velocity", "must be positive [m/s]");
+    p.tolerance = c.number_or("tolerance", p.tolerance);
+    c.require(p.tolerance > 0, "tolerance", "must be positive");
+    const std::int64_t m = c.integer_or("max_steps", std::int64_t(p.consolidation_max_steps));
+    c.require(m > 0, "max_steps", "must be positive");
+    p.consolidation_max_steps = std::uint64_t(m);
+    const std::int64_t ci = c.integer_or("check_interval", std::int64_t(p.check_interval));
+    c.require(ci > 0, "check_interval", "must be positive");
+    p.check_interval = std::uint64_t(ci);
+    c.finish();
+  }
+  const TableReader s = t.table("shear");
+  p.shear_both = which(s);
+  if (s.has("axial_strain_rate") == s.has("inertial_number"))
+    s.fail(s.has("axial_strain_rate") ? "inertial_number" : "",
+           "give exactly one of axial_strain_rate [1/s] and inertial_number");
+  p.axial_strain_rate = s.number_or("axial_strain_rate", 0.0);
+  p.inertial_number = s.number_or("inertial_number", 0.0);
+  s.require(p.axial_strain_rate > 0 || p.inertial_number > 0,
+            s.has("axial_strain_rate") ? "axial_strain_rate" : "inertial_number",
+            "must be positive");
+  p.axial_strain = s.number_or("axial_strain", p.axial_strain);
+  s.require(p.axial_strain > 0 && p.axial_strain < 0.5, "axial_strain", "must be in (0, 0.5)");
+  const std::int64_t mi = s.integer_or("macro_interval", std::int64_t(p.macro_interval));
+  s.require(mi > 0, "macro_interval", "must be positive (steps between macro.csv rows)");
+  p.macro_interval = std::uint64_t(mi);
+  s.finish();
+  t.finish();
+  sc.triaxial = std::make_shared<Triaxial>(p, sc.membrane);
+  sc.sim.add_step_hook(sc.triaxial);
+}
+
 }  // namespace
 
 std::unique_ptr<Scene> load_scene(const std::string& path) {
@@ -299,11 +367,19 @@ std::unique_ptr<Scene> load_scene(const std::string& path) {
   read_wedge(top, sim);
   read_platens(top, sim);
   read_membrane(top, *sc);
+  read_triaxial(top, *sc);
 
   const TableReader s = top.table("simulation");
-  const std::int64_t steps = s.integer("steps");
-  s.require(steps >= 0, "steps", "must be >= 0");
-  sc->steps = std::uint64_t(steps);
+  if (sc->triaxial) {
+    // The stages end the run; steps caps it (default: no cap beyond the stages' own).
+    const std::int64_t steps = s.integer_or("steps", 0);
+    s.require(steps >= 0, "steps", "must be >= 0 (0: until the triaxial stages end)");
+    sc->steps = std::uint64_t(steps);
+  } else {
+    const std::int64_t steps = s.integer("steps");
+    s.require(steps >= 0, "steps", "must be >= 0");
+    sc->steps = std::uint64_t(steps);
+  }
   if (s.has("dt") == s.has("dt_rayleigh_fraction"))
     s.fail(s.has("dt") ? "dt_rayleigh_fraction" : "",
            "give exactly one of dt [s] and dt_rayleigh_fraction");

@@ -9,7 +9,7 @@
 namespace dem::scene {
 
 double SpecimenState::envelope_radius(double theta) const {
-  return theta > 0.0 ? std::sqrt(2.0 * area / theta) : 0.0;
+  return theta > 0.0 ? std::sqrt(2.0 * envelope_area / theta) : 0.0;
 }
 
 double solid_volume(const Simulation& sim) {
@@ -26,8 +26,9 @@ SpecimenState measure_specimen(const Simulation& sim, const membrane::Membrane& 
   const PlanarWall& b = sim.walls[bottom_wall];
   const PlanarWall& t = sim.walls[top_wall];
   s.height = t.point.z() - b.point.z();
-  s.area = m.envelope_area(sim);
-  s.volume = s.area * s.height;
+  s.area = m.surface_area(sim);
+  s.envelope_area = m.envelope_area(sim);
+  s.volume = s.envelope_area * s.height;
   s.solid_volume = solid_volume(sim);
   s.void_ratio = s.solid_volume > 0.0 ? s.volume / s.solid_volume - 1.0 : 0.0;
   s.coordination = contacts_per_particle(sim);

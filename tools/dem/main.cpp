@@ -4,6 +4,7 @@
 #include <exception>
 #include <string>
 
+#include "cmd_analyze.hpp"
 #include "cmd_generate.hpp"
 #include "commands_io.hpp"
 #include "dem/scene/runner.hpp"
@@ -60,9 +61,20 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   gen->add_flag("--overwrite", overwrite, "Replace an existing file");
 
+  auto* analyze = app.add_subcommand("analyze", "Analyse the outputs of a run");
+  analyze->require_subcommand(1);
+  std::vector<std::string> runs;
+  std::string paper = "mono";
+  auto* macro = analyze->add_subcommand("macro", "Stress-strain plot (Fig. 4) from macro.csv");
+  macro->add_option("RUN_DIR", runs, "Output folder(s) of triaxial runs")->required();
+  macro->add_option("--out", out_file, "PNG to write (default RUN_DIR/stress_strain.png)");
+  macro->add_option("--paper", paper, "Paper values to mark: mono, poly or none")
+      ->check(CLI::IsMember({"mono", "poly", "none"}));
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) return cmd_run(scene_file, out_dir, threads, overwrite, quiet);
+    if (*macro) return dem::cli::cmd_analyze_macro(runs, out_file, paper);
     if (*gen) return dem::cli::cmd_generate(spec_file, out_file, threads, overwrite);
     if (*info) return dem::cli::cmd_info(dump_path);
     if (*vtk) return dem::cli::cmd_export_vtk(dump_path, out_dir, overwrite);

@@ -79,6 +79,9 @@ class Membrane : public ForceContributor {
   /// cell-area-weighted mean of (rho + r)^2 over the membrane spheres, rho the distance of a
   /// centre from the axis and r its radius (the outer envelope the membrane wraps).
   double envelope_area(const Simulation& sim) const;
+  /// Cross-sectional area of the surface the pressure acts on: theta/2 times the
+  /// cell-area-weighted mean of rho^2 over the membrane spheres (their centres; S').
+  double surface_area(const Simulation& sim) const;
   /// Total membrane force magnitude applied in the last step [N].
   double total_force() const { return total_force_; }
   /// Lateral area of the unrolled surface S' at the last update [m^2].

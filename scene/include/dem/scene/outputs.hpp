@@ -7,6 +7,7 @@
 
 #include "dem/dump.hpp"
 #include "dem/scene/scene.hpp"
+#include "dem/scene/triaxial.hpp"
 
 namespace dem::scene {
 
@@ -29,6 +30,8 @@ class Outputs {
   void maybe_write(const Simulation& sim);
   void write_timeseries_row(const Simulation& sim);
   void write_frame(const Simulation& sim);
+  /// One row of macro.csv (a triaxial scene; the file is opened with the first row).
+  void write_macro(const MacroRow& row);
   void close();
   const std::string& dir() const { return dir_; }
 
@@ -37,6 +40,7 @@ class Outputs {
   std::string dir_;
   std::FILE* ts_ = nullptr;
   std::FILE* log_ = nullptr;  // membrane.csv: one row per membrane update
+  std::FILE* macro_ = nullptr;
   std::size_t logged_ = 0;
   std::shared_ptr<membrane::Membrane> membrane_;
   void write_membrane_log();

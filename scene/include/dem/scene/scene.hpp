@@ -14,6 +14,8 @@ class Membrane;
 
 namespace dem::scene {
 
+class Triaxial;
+
 struct OutputConfig {
   std::uint64_t timeseries_interval = 0;  // steps between time-series rows; 0: none
   std::uint64_t dump_interval = 0;        // steps between dump frames; 0: none
@@ -30,6 +32,7 @@ struct Scene {
   double dt_rayleigh_fraction = 0.0;             // > 0 when the step was given as a fraction
   std::shared_ptr<membrane::Membrane> membrane;  // the scene's membrane, if it has one
   StabilityLimits stability;
+  std::shared_ptr<Triaxial> triaxial;  // the triaxial test's stages, if the scene has one
 };
 
 /// Loads and assembles a scene; throws InputError naming file, key and line.

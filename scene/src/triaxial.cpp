@@ -1,0 +1,230 @@
+#include "dem/scene/triaxial.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace dem::scene {
+
+namespace {
+double deg(double sin_phi) {
+  return std::asin(std::clamp(sin_phi, -1.0, 1.0)) * 180.0 / std::numbers::pi;
+}
+}  // namespace
+
+Triaxial::Triaxial(const TriaxialParams& p, std::shared_ptr<membrane::Membrane> m)
+    : p_(p), mem_(std::move(m)) {
+  if (!mem_) throw std::invalid_argument("triaxial: needs the membrane");
+  const double s3 = mem_->params().pressure;
+  // The area is set from the membrane envelope at the first check; 1 m^2 until then keeps
+  // the servo gentle (it is stiffness-scaled, so the area only sets the target force).
+  servo_top_ = std::make_shared<boundaries::ServoPlaten>(p_.top_wall, s3, 1.0, p_.servo_gain,
+                                                         p_.servo_max_velocity);
+  if (p_.consolidate_both)
+    servo_bottom_ = std::make_shared<boundaries::ServoPlaten>(p_.bottom_wall, s3, 1.0,
+                                                              p_.servo_gain, p_.servo_max_velocity);
+}
+
+void Triaxial::after_step(Simulation& sim) {
+  const std::uint64_t step = sim.counters().step;
+  if (stage_ == Stage::Consolidation) {
+    if (!area_known_) {  // the servo's area: the specimen's cross-section as it stands
+      const double a = mem_->surface_area(sim);
+      if (a > 0) {
+        servo_top_->set_area(a);
+        if (servo_bottom_) servo_bottom_->set_area(a);
+        area_known_ = true;
+      }
+    }
+    servo_top_->after_step(sim);
+    if (servo_bottom_) servo_bottom_->after_step(sim);
+    if ((step - stage_start_) % p_.check_interval != 0) return;
+    const SpecimenState s = measure_specimen(sim, *mem_, p_.bottom_wall, p_.top_wall);
+    servo_top_->set_area(s.area);
+    if (servo_bottom_) servo_bottom_->set_area(s.area);
+    const double s3 = mem_->params().pressure;
+    const bool ok = std::abs(s.top_force / s.area - s3) < p_.tolerance * s3 &&
+                    std::abs(s.bottom_force / s.area - s3) < p_.tolerance * s3 &&
+                    std::abs(s.radial_stress - s3) < p_.tolerance * s3;
+    steady_ = ok ? steady_ + 1 : 0;
+    const bool out_of_steps = step - stage_start_ >= p_.consolidation_max_steps;
+    if (steady_ >= 2 || out_of_steps) {
+      char buf[400];
+      std::snprintf(buf, sizeof buf,
+                    "consolidation %s after %llu steps: platens %.4g / %.4g Pa, radial %.4g Pa "
+                    "at sigma3 = %.4g Pa; void ratio %.4f, coordination %.3f\n",
+                    out_of_steps && steady_ < 2 ? "NOT at rest (max_steps reached)" : "done",
+                    (unsigned long long)(step - stage_start_), s.top_force / s.area,
+                    s.bottom_force / s.area, s.radial_stress, s3, s.void_ratio, s.coordination);
+      log_ += buf;
+      if (out_of_steps && steady_ < 2)
+        log_ += "warning: shearing starts from a specimen that is not at rest\n";
+      consolidation_steps_ = step - stage_start_;
+      start_shear(sim);
+    }
+    return;
+  }
+  if (stage_ == Stage::Shear) {
+    sum_top_ += boundaries::ServoPlaten::normal_force(sim, p_.top_wall);
+    sum_bottom_ += boundaries::ServoPlaten::normal_force(sim, p_.bottom_wall);
+    ++summed_;
+    const double h = sim.walls[p_.top_wall].point.z() - sim.walls[p_.bottom_wall].point.z();
+    strain_ = (h0_ - h) / h0_;
+    if (strain_ >= p_.axial_strain) {
+      sim.walls[p_.top_wall].velocity = Vec3::Zero();
+      sim.walls[p_.bottom_wall].velocity = Vec3::Zero();
+      stage_ = Stage::Done;
+      char buf[200];
+      std::snprintf(buf, sizeof buf, "shearing done: axial strain %.4f after %llu steps\n", strain_,
+                    (unsigned long long)(step - stage_start_));
+      log_ += buf;
+    }
+  }
+}
+
+void Triaxial::start_shear(Simulation& sim) {
+  s0_ = measure_specimen(sim, *mem_, p_.bottom_wall, p_.top_wall);
+  n0_ = sim.particles().size();
+  h0_ = s0_.height;
+  const ParticleStore& p = sim.particles();
+  double rsum = 0;
+  for (std::size_t q = 0; q < p.n_real; ++q) rsum += p.radius[q];
+  const double d = 2.0 * rsum / double(p.n_real);
+  const double rho = sim.materials[p.material[0]].scaled_density();
+  const double s3 = mem_->params().pressure;
+  const double scale = d * std::sqrt(rho / s3);
+  rate_ = p_.axial_strain_rate > 0 ? p_.axial_strain_rate : p_.inertial_number / scale;
+  inertial_ = rate_ * scale;
+  const double share = p_.shear_both ? 0.5 : 1.0;
+  boundaries::set_platen_strain_rate(sim, p_.top_wall, rate_, h0_, share);
+  if (p_.shear_both)
+    boundaries::set_platen_strain_rate(sim, p_.bottom_wall, rate_, h0_, share);
+  else
+    sim.walls[p_.bottom_wall].velocity = Vec3::Zero();
+  char buf[400];
+  std::snprintf(buf, sizeof buf,
+                "shearing: %s at axial strain rate %.4g 1/s to %.3g; inertial number I = %.3g "
+                "(d = %.4g m, rho = %.4g kg/m^3, sigma3 = %.4g Pa); H0 = %.6g m, A0 = %.6g m^2, "
+                "e0 = %.4f\n",
+                p_.shear_both ? "both platens" : "top platen", rate_, p_.axial_strain, inertial_, d,
+                rho, s3, h0_, s0_.area, s0_.void_ratio);
+  log_ += buf;
+  if (inertial_ > 1e-3)
+    log_ +=
+        "warning: inertial number above 1e-3: the test is not quasi-static; lower the strain "
+        "rate (or the density scale)\n";
+  stage_ = Stage::Shear;
+  stage_start_ = sim.counters().step;
+}
+
+double Triaxial::progress() const {
+  switch (stage_) {
+    case Stage::Consolidation:
+      return 0.0;
+    case Stage::Shear:
+      return std::clamp(strain_ / p_.axial_strain, 0.0, 1.0);
+    default:
+      return 1.0;
+  }
+}
+
+std::string Triaxial::status() const {
+  char buf[160];
+  if (stage_ == Stage::Consolidation)
+    std::snprintf(buf, sizeof buf, "consolidation");
+  else
+    std::snprintf(buf, sizeof buf, "shear, axial strain %.2f%% of %.3g%%", 100 * strain_,
+                  100 * p_.axial_strain);
+  return buf;
+}
+
+bool Triaxial::row_due(const Simulation& sim) const {
+  if (stage_ == Stage::Consolidation) return false;
+  const std::uint64_t k = sim.counters().step - stage_start_;
+  return (stage_ == Stage::Shear && k % p_.macro_interval == 0) || stage_ == Stage::Done;
+}
+
+MacroRow Triaxial::row(const Simulation& sim) {
+  SpecimenState s = measure_specimen(sim, *mem_, p_.bottom_wall, p_.top_wall);
+  if (summed_ > 0) {
+    s.top_force = sum_top_ / double(summed_);
+    s.bottom_force = sum_bottom_ / double(summed_);
+  }
+  sum_top_ = sum_bottom_ = 0;
+  summed_ = 0;
+  MacroRow r;
+  r.step = sim.counters().step;
+  r.time = sim.counters().time;
+  r.axial_strain = (h0_ - s.height) / h0_;
+  r.sigma3 = mem_->params().pressure;
+  r.sigma1 = s.bottom_force / s0_.area;
+  r.sigma1_area = s.bottom_force / s.area;
+  r.ratio = (r.sigma1 - r.sigma3) / (r.sigma1 + r.sigma3);
+  r.ratio_area = (r.sigma1_area - r.sigma3) / (r.sigma1_area + r.sigma3);
+  r.volumetric_strain = (s.volume - s0_.volume) / s0_.volume;
+  r.void_ratio = s.void_ratio;
+  r.coordination = s.coordination;
+  r.top_force = s.top_force;
+  r.bottom_force = s.bottom_force;
+  r.area = s.area;
+  r.envelope_area = s.envelope_area;
+  r.height = s.height;
+  r.radial_stress = s.radial_stress;
+  r.inertial_number = inertial_;
+  return r;
+}
+
+void Triaxial::write_header(std::FILE* f) {
+  std::fprintf(f,
+               "step,time_s,axial_strain,sigma1_Pa,sigma1_area_corrected_Pa,sigma3_Pa,"
+               "stress_ratio,stress_ratio_area_corrected,volumetric_strain,void_ratio,"
+               "coordination,top_force_N,bottom_force_N,area_m2,envelope_area_m2,height_m,"
+               "radial_stress_Pa,"
+               "inertial_number\n");
+}
+
+void Triaxial::write_row(std::FILE* f, const MacroRow& r) {
+  std::fprintf(
+      f,
+      "%llu,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%.6f,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,"
+      "%.4e\n",
+      (unsigned long long)r.step, r.time, r.axial_strain, r.sigma1, r.sigma1_area, r.sigma3,
+      r.ratio, r.ratio_area, r.volumetric_strain, r.void_ratio, r.coordination, r.top_force,
+      r.bottom_force, r.area, r.envelope_area, r.height, r.radial_stress, r.inertial_number);
+}
+
+void Triaxial::record(const MacroRow& r) {
+  if (r.ratio > peak_) peak_ = r.ratio, peak_strain_ = r.axial_strain;
+  if (r.ratio_area > peak_area_) peak_area_ = r.ratio_area, peak_area_strain_ = r.axial_strain;
+  if (r.axial_strain > 0.005) {
+    const double mean = 0.5 * (r.top_force + r.bottom_force);
+    if (mean > 0) balance_ = std::max(balance_, std::abs(r.top_force - r.bottom_force) / mean);
+  }
+}
+
+std::string Triaxial::take_log() {
+  std::string s;
+  s.swap(log_);
+  return s;
+}
+
+void Triaxial::write_summary(std::FILE* f) const {
+  std::fprintf(f, "  \"phi_peak_deg\": %.4f,\n", deg(peak_));
+  std::fprintf(f, "  \"phi_peak_axial_strain\": %.6f,\n", peak_strain_);
+  std::fprintf(f, "  \"phi_peak_area_corrected_deg\": %.4f,\n", deg(peak_area_));
+  std::fprintf(f, "  \"phi_peak_area_corrected_axial_strain\": %.6f,\n", peak_area_strain_);
+  std::fprintf(f, "  \"initial_particles\": %zu,\n", n0_);
+  std::fprintf(f, "  \"initial_void_ratio\": %.6f,\n", s0_.void_ratio);
+  std::fprintf(f, "  \"initial_coordination\": %.6f,\n", s0_.coordination);
+  std::fprintf(f, "  \"initial_height_m\": %.8e,\n", h0_);
+  std::fprintf(f, "  \"initial_area_m2\": %.8e,\n", s0_.area);
+  std::fprintf(f, "  \"initial_envelope_area_m2\": %.8e,\n", s0_.envelope_area);
+  std::fprintf(f, "  \"confining_pressure_pa\": %.6e,\n", mem_->params().pressure);
+  std::fprintf(f, "  \"axial_strain_rate_per_s\": %.6e,\n", rate_);
+  std::fprintf(f, "  \"inertial_number\": %.6e,\n", inertial_);
+  std::fprintf(f, "  \"consolidation_steps\": %llu,\n", (unsigned long long)consolidation_steps_);
+  std::fprintf(f, "  \"final_axial_strain\": %.6f,\n", strain_);
+  std::fprintf(f, "  \"platen_force_imbalance_max\": %.6f,\n", balance_);
+}
+
+}  // namespace dem::scene

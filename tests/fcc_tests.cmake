@@ -1,0 +1,1 @@
+dem_add_test(test_fcc_thornton SOURCES test_fcc_thornton.cpp LIBS dem_boundaries)

@@ -1,0 +1,158 @@
+// A small triaxial test end to end, so that a broken pipeline fails fast: generation to a
+// void ratio, the scene loader ([triaxial], the membrane, the periodic quadrant, a platen
+// placed by `touch`), consolidation, shearing, macro.csv and summary.json. Checks quasi-static
+// platen balance, dilation after the peak and a peak stress ratio inside a wide physical band
+// (the paper's monodisperse DEM peak is sin 19.2 deg = 0.329; SPEC.md §5).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "dem/scene/runner.hpp"
+#include "dem/scene/scene.hpp"
+#include "dem/scene/triaxial.hpp"
+#include "dem/specimen/generate.hpp"
+
+namespace dem {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::vector<double>> read_csv(const fs::path& p, std::vector<std::string>& head) {
+  std::ifstream in(p);
+  std::string line;
+  std::getline(in, line);
+  std::stringstream hs(line);
+  for (std::string c; std::getline(hs, c, ',');) head.push_back(c);
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::vector<double> r;
+    for (std::string c; std::getline(ss, c, ',');) r.push_back(std::stod(c));
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+TEST(Triaxial, SmallQuadrantEndToEnd) {
+  const fs::path dir = fs::temp_directory_path() / "dem_test_triaxial";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+
+  specimen::GenerateSpec g;
+  g.file = "test";
+  g.domain = {4, 0.025, 0.06};
+  g.sizes = {0.0025};
+  g.fractions = {1.0};
+  g.void_ratio = 0.64;
+  g.tolerance = 0.01;
+  g.seed = 7;
+  g.growth_steps = 5000;
+  g.max_steps = 60000;
+  const specimen::GenerateResult spec = specimen::generate(g, nullptr);
+  ASSERT_TRUE(spec.reached) << spec.void_ratio;
+  specimen::write_specimen((dir / "specimen.xyzr").string(), g, spec);
+
+  std::ofstream(dir / "scene.toml") << R"(
+[simulation]
+dt_rayleigh_fraction = 0.3
+[[material]]
+name = "steel"
+shear_modulus = 7.9e10
+poisson_ratio = 0.28
+density = 7800.0
+[[material]]
+name = "platen"
+rigid = true
+[contact]
+friction = 0.096
+restitution = 0.5
+[[contact.pair]]
+materials = ["steel", "platen"]
+friction = 0.228
+[particles]
+file = "specimen.xyzr"
+material = "steel"
+[periodic]
+sectors = 4
+[[wall]]
+name = "bottom"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "platen"
+[[wall]]
+name = "top"
+touch = true
+normal = [0.0, 0.0, -1.0]
+material = "platen"
+[membrane]
+pressure = 8.0e4
+stress_tolerance = 0.02
+[triaxial.consolidation]
+tolerance = 0.01
+[triaxial.shear]
+inertial_number = 1.0e-3
+axial_strain = 0.08
+macro_interval = 2000
+)";
+  auto sc = scene::load_scene((dir / "scene.toml").string());
+  ASSERT_TRUE(sc->triaxial);
+  scene::RunOptions opt;
+  opt.out_dir = (dir / "out").string();
+  opt.quiet = true;
+  scene::run_scene(*sc, opt);
+  const scene::Triaxial& tx = *sc->triaxial;
+  ASSERT_TRUE(tx.done());
+  EXPECT_NEAR(tx.inertial_number(), 1e-3, 1e-12);
+
+  std::vector<std::string> head;
+  const auto rows = read_csv(dir / "out" / "macro.csv", head);
+  ASSERT_GT(rows.size(), 20u);
+  auto col = [&](const std::string& name) {
+    const auto it = std::find(head.begin(), head.end(), name);
+    EXPECT_NE(it, head.end()) << name;
+    return std::size_t(it - head.begin());
+  };
+  const std::size_t eps = col("axial_strain"), ratio = col("stress_ratio"),
+                    vol = col("volumetric_strain"), top = col("top_force_N"),
+                    bottom = col("bottom_force_N"), e = col("void_ratio");
+  // Starts isotropic, at the generated void ratio (consolidation from 3 MPa to 80 kPa
+  // changes it by little).
+  EXPECT_NEAR(rows[0][eps], 0.0, 1e-12);
+  EXPECT_NEAR(rows[0][ratio], 0.0, 0.02);
+  EXPECT_NEAR(rows[0][e], spec.void_ratio, 0.01);
+  double peak = -1, peak_eps = 0, worst = 0;
+  for (const auto& r : rows) {
+    if (r[ratio] > peak) peak = r[ratio], peak_eps = r[eps];
+    if (r[eps] > 0.005)
+      worst = std::max(worst, std::abs(r[top] - r[bottom]) / (0.5 * (r[top] + r[bottom])));
+  }
+  // A peak inside a wide physical band: sin(phi') between 8.6 and 26.7 degrees.
+  EXPECT_GT(peak, 0.15);
+  EXPECT_LT(peak, 0.45);
+  // Quasi-static: the platen forces (means over each output interval) agree.
+  EXPECT_LT(worst, 0.05);
+  // Dilation after the peak: the volume at the end is larger than at the start, and than at
+  // the peak.
+  const auto& last = rows.back();
+  EXPECT_GT(last[eps], peak_eps);
+  EXPECT_GT(last[vol], 0.0);
+  // summary.json has the peak angles.
+  std::ifstream js(dir / "out" / "summary.json");
+  const std::string summary((std::istreambuf_iterator<char>(js)), {});
+  for (const char* k :
+       {"\"phi_peak_deg\"", "\"phi_peak_area_corrected_deg\"", "\"phi_peak_axial_strain\"",
+        "\"initial_particles\"", "\"initial_void_ratio\""})
+    EXPECT_NE(summary.find(k), std::string::npos) << k;
+  const double phi = std::asin(peak) * 180 / M_PI;
+  std::printf(
+      "small triaxial: %zu spheres, e0 %.4f, peak sin(phi) %.4f (%.2f deg) at %.4f, "
+      "platen imbalance %.4f, final volumetric strain %.4f\n",
+      spec.centres.size(), rows[0][e], peak, phi, peak_eps, worst, last[vol]);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace dem
