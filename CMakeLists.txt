@@ -54,3 +54,10 @@ if(DEM_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+
+# The long physics runs against the paper (not part of the test suite): README "Validation".
+add_custom_target(validation
+  COMMAND ${PROJECT_SOURCE_DIR}/tools/validation/run_triaxial.sh
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+  DEPENDS dem
+  USES_TERMINAL)

@@ -131,3 +131,63 @@ TEST(Membrane, BitIdenticalAcrossThreadCounts) {
     return out;
   });
 }
+
+TEST(Membrane, CellsEndAtRigidRadialWalls) {
+  // Between rigid radial walls the cells are clipped at the wedge ends: they still cover S'
+  // to round-off, no cell vertex lies beyond s = 0 or s = width, and the end cells differ from
+  // the periodic ones (which reach across the ends).
+  auto build = [](bool walls, Simulation& s) {
+    const auto m = dem::test::add_material(s, "soft", 5e7, 0.3, 2500);
+    const auto rigid = dem::test::add_rigid(s, "platen");
+    for (const auto& sp : dem::test::wedge_spheres(4, 220, 5, false, 0.0, 1.0, 0.03, 0.03))
+      s.add_particle(s.particles().size(), sp.x, sp.r, m);
+    PlanarWall bottom = dem::test::floor_wall(rigid, 0.0), top = bottom;
+    bottom.name = "bottom";
+    top.name = "top";
+    top.point = Vec3(0, 0, 0.03);
+    top.normal = Vec3(0, 0, -1);
+    s.walls = {bottom, top};
+    s.params.dt = 1e-5;
+    s.params.skin = 3e-4;
+    MembraneParams p;
+    p.pressure = 1e4;
+    p.sectors = 4;
+    p.radial_walls = walls;
+    auto mem = std::make_shared<Membrane>(p);
+    s.add_force_contributor(mem);
+    s.initialise();
+    mem->update(s, "start");
+    return mem;
+  };
+  Simulation sw, sp;
+  const auto walls = build(true, sw), periodic = build(false, sp);
+  EXPECT_LT(walls->last_update().coverage_error, 1e-9);
+  EXPECT_LT(periodic->last_update().coverage_error, 1e-9);
+  ASSERT_EQ(walls->sphere_count(), periodic->sphere_count());
+  double differ = 0.0;
+  for (std::size_t k = 0; k < walls->member_areas().size(); ++k)
+    differ = std::max(differ, std::abs(walls->member_areas()[k] - periodic->member_areas()[k]));
+  EXPECT_GT(differ, 1e-7);
+  const std::string path = ::testing::TempDir() + "/walls_cells.csv";
+  walls->write_cells(sw, path);
+  std::FILE* f = std::fopen(path.c_str(), "r");
+  ASSERT_TRUE(f);
+  char line[512];
+  double width = 0.0, smin = 1e9, smax = -1e9;
+  ASSERT_TRUE(std::fgets(line, sizeof line, f));
+  std::sscanf(std::strstr(line, "width") + 6, "%lf", &width);
+  ASSERT_TRUE(std::fgets(line, sizeof line, f));  // column names
+  while (std::fgets(line, sizeof line, f)) {
+    double v[8];
+    unsigned long long id;
+    if (std::sscanf(line, "%llu,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &id, &v[0], &v[1], &v[2], &v[3],
+                    &v[4], &v[5], &v[6]) == 8) {
+      smin = std::min(smin, v[5]);
+      smax = std::max(smax, v[5]);
+    }
+  }
+  std::fclose(f);
+  EXPECT_GT(width, 0.0);
+  EXPECT_GE(smin, -1e-12);
+  EXPECT_LE(smax, width + 1e-12);
+}

@@ -13,7 +13,9 @@ namespace dem::specimen {
 namespace {
 
 struct Case {
+  const char* name;
   int sectors;
+  bool walls;
   std::vector<double> sizes;
   double fraction;
 };
@@ -23,7 +25,7 @@ class Placement : public ::testing::TestWithParam<Case> {};
 TEST_P(Placement, NoOverlapAtTheAskedScale) {
   const Case c = GetParam();
   PackingParams p;
-  p.domain = {c.sectors, 0.03, 0.04};
+  p.domain = {c.sectors, 0.03, 0.04, c.walls};
   double mean = 0;
   for (double r : c.sizes) mean += 4.0 / 3.0 * std::numbers::pi * r * r * r / c.sizes.size();
   const auto n = std::size_t(0.62 * p.domain.volume() / mean);
@@ -48,10 +50,14 @@ TEST_P(Placement, NoOverlapAtTheAskedScale) {
 
 INSTANTIATE_TEST_SUITE_P(
     Domains, Placement,
-    ::testing::Values(Case{4, {0.0025}, 0.55},                // the paper's quadrant
-                      Case{6, {0.002, 0.0025, 0.003}, 0.55},  // 60 degrees, 1:1:1 mix
-                      Case{1, {0.0025}, 0.55},                // full cylinder
-                      Case{4, {0.001, 0.003}, 0.5}));         // strongly polydisperse
+    ::testing::Values(Case{"Quadrant", 4, false, {0.0025}, 0.55},
+                      Case{"Wedge60Mix111", 6, false, {0.002, 0.0025, 0.003}, 0.55},
+                      Case{"FullCylinder", 1, false, {0.0025}, 0.55},
+                      Case{"StronglyPolydisperse", 4, false, {0.001, 0.003}, 0.5},
+                      Case{"RadialWalls", 4, true, {0.0025}, 0.5}),
+    [](const ::testing::TestParamInfo<Case>& i) {
+      return std::string(i.param.name);
+    });  // strongly polydisperse
 
 TEST(Placement, ImpossibleScaleIsAClearError) {
   PackingParams p;

@@ -48,6 +48,23 @@ namespace {
 double wedge_angle(int sectors) {
   return 2.0 * std::numbers::pi / sectors;
 }
+
+// The cells on S': periodic along s, or, between rigid radial walls, clipped at s = 0 and
+// s = width by solving the periodic strip of twice the width with the mirror images
+// 2 width - s (their cells are the mirror images of the real ones).
+VoronoiResult cells_on_strip(const std::vector<StripPoint>& pts, double width, double zb, double zt,
+                             bool walls, bool with_cells) {
+  if (!walls) return strip_voronoi_areas(pts, width, zb, zt, with_cells);
+  std::vector<StripPoint> both(pts);
+  for (const StripPoint& p : pts) both.push_back({2.0 * width - p.s, p.z});
+  VoronoiResult v = strip_voronoi_areas(both, 2.0 * width, zb, zt, with_cells);
+  v.area.resize(pts.size());
+  if (with_cells) v.cells.resize(pts.size());
+  v.total = 0.0;
+  for (double a : v.area) v.total += a;
+  v.coverage_error = std::abs(v.total - width * (zt - zb)) / (width * (zt - zb));
+  return v;
+}
 }  // namespace
 
 void Membrane::remap_after_rebuild(const Simulation& sim) {
@@ -157,7 +174,7 @@ void Membrane::update(Simulation& sim, const std::string& trigger) {
     if (phi < 0.0) phi += 2.0 * std::numbers::pi;
     pts.push_back({std::fmod(radius_ * phi, width), std::clamp(p.z[q], zb, zt)});
   }
-  const VoronoiResult v = strip_voronoi_areas(pts, width, zb, zt);
+  const VoronoiResult v = cells_on_strip(pts, width, zb, zt, p_.radial_walls, false);
   area_ = v.area;
   member_id_.resize(members_.size());
   for (std::size_t m = 0; m < members_.size(); ++m) member_id_[m] = p.id[members_[m]];
@@ -250,7 +267,7 @@ void Membrane::write_cells(const Simulation& sim, const std::string& path) const
     pts.push_back({std::fmod(radius_ * phi, width), std::clamp(p.z[q], zb, zt)});
   }
   if (pts.empty()) return;
-  const VoronoiResult v = strip_voronoi_areas(pts, width, zb, zt, /*with_cells=*/true);
+  const VoronoiResult v = cells_on_strip(pts, width, zb, zt, p_.radial_walls, true);
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) throw std::runtime_error(path + ": cannot write");
   std::fprintf(f, "# step %llu, R_c %.10e m, width %.10e m, z %.10e .. %.10e m, pressure %.6e Pa\n",

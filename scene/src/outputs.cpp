@@ -141,6 +141,7 @@ void Outputs::write_frame(const Simulation& sim) {
   if (!dump_) return;
   fill_frame(sim, frame_);
   dump_->write(frame_);
+  last_frame_step_ = sim.counters().step;
   // The membrane on S' at the latest frame (tools/plot_membrane.py draws it).
   if (membrane_) membrane_->write_cells(sim, (fs::path(dir_) / "membrane_cells.csv").string());
 }
@@ -154,6 +155,12 @@ void Outputs::write_macro(const MacroRow& row) {
   }
   Triaxial::write_row(macro_, row);
   std::fflush(macro_);
+}
+
+void Outputs::write_final(const Simulation& sim) {
+  const std::uint64_t s = sim.counters().step;
+  if (cfg_.timeseries_interval > 0 && s % cfg_.timeseries_interval != 0) write_timeseries_row(sim);
+  if (dump_ && last_frame_step_ != s) write_frame(sim);
 }
 
 void Outputs::maybe_write(const Simulation& sim) {

@@ -156,9 +156,11 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
           vmax, std::hypot(sim.particles().vx[q], sim.particles().vy[q], sim.particles().vz[q]));
     for (const auto& w : sim.walls) vmax = std::max(vmax, w.velocity.norm());
     const double vref = vmax > 0 ? vmax : 1.0;
-    std::fprintf(log, "scene %s: %zu particles, %zu walls, %llu steps, %d threads\n",
-                 scene.name.c_str(), sim.particles().size(), sim.walls.size(),
-                 (unsigned long long)scene.steps, threads);
+    const std::string steps = scene.triaxial && scene.steps == 0
+                                  ? std::string("steps until the triaxial stages end")
+                                  : std::to_string(scene.steps) + " steps";
+    std::fprintf(log, "scene %s: %zu particles, %zu walls, %s, %d threads\n", scene.name.c_str(),
+                 sim.particles().size(), sim.walls.size(), steps.c_str(), threads);
     std::fprintf(log,
                  "time step %.4g s = %.3f x Rayleigh step %.4g s; Hertz contact duration "
                  "%.4g s at %.3g m/s%s (%.0f steps)\n",
@@ -254,6 +256,7 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
                  r.mean_stress_pa);
   }
   if (out) {
+    out->write_final(sim);
     out->close();
     write_summary((fs::path(opt.out_dir) / "summary.json").string(), scene, r, threads);
   }

@@ -284,7 +284,10 @@ void read_membrane(const TableReader& top, Scene& sc) {
   p.top_wall = wall_index_or(t, sim, "top_wall", "top");
   t.finish();
   if (const GhostSource* g = sim.ghost_source()) p.sectors = g->images().n;
-  if (top.has("radial_walls")) p.sectors = int(top.table("radial_walls").integer("sectors"));
+  if (top.has("radial_walls")) {
+    p.sectors = int(top.table("radial_walls").integer("sectors"));
+    p.radial_walls = true;
+  }
   sc.membrane = std::make_shared<membrane::Membrane>(p);
   sim.add_force_contributor(sc.membrane);
 }

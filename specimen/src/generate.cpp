@@ -74,7 +74,9 @@ Expanded expand(const GenerateSpec& s, const Packing& pk, const std::vector<doub
   top.point = Vec3(0, 0, d.height);
   top.normal = Vec3(0, 0, -1);
   sim.walls = {bottom, top};
-  if (d.sectors >= 3) {
+  if (d.radial_walls) {
+    boundaries::add_radial_walls(sim, d.sectors, mp);  // frictionless while forming
+  } else if (d.sectors >= 3) {
     auto wedge = std::make_unique<boundaries::PeriodicWedge>(d.sectors);
     wedge->mark_axis_spheres(sim.particles(), 1e-9);
     sim.set_ghost_source(std::move(wedge));
@@ -82,6 +84,7 @@ Expanded expand(const GenerateSpec& s, const Packing& pk, const std::vector<doub
   membrane::MembraneParams mpar;
   mpar.pressure = s.pressure;
   mpar.sectors = d.sectors >= 3 ? d.sectors : 1;
+  mpar.radial_walls = d.radial_walls;
   mpar.bottom_wall = kBottom;
   mpar.top_wall = kTop;
   auto mem = std::make_shared<membrane::Membrane>(mpar);
@@ -290,8 +293,9 @@ void write_specimen(const std::string& path, const GenerateSpec& s, const Genera
   };
   line("dem generate %s", s.file.c_str());
   line("sectors %d (%s)", s.domain.sectors,
-       s.domain.sectors >= 3 ? "a wedge with circumferential periodic boundaries"
-                             : "the full cylinder");
+       s.domain.radial_walls   ? "a wedge between rigid radial walls"
+       : s.domain.sectors >= 3 ? "a wedge with circumferential periodic boundaries"
+                               : "the full cylinder");
   line("count %zu", r.centres.size());
   line("nominal_radius_m %.6g nominal_height_m %.6g", s.domain.radius, s.domain.height);
   line("radius_m %.6g height_m %.6g (envelope of the membrane spheres; platen gap)", r.radius,

@@ -30,7 +30,16 @@ double wedge_angle(const Domain& d) {
   return kTwoPi / d.sectors;
 }
 int image_count(const Domain& d) {
-  return d.sectors >= 3 ? d.sectors : 1;
+  return d.periodic() ? d.sectors : 1;
+}
+
+// Distances from the two radial planes of a walled wedge (positive inside).
+double plane_a(const Vec3& c) {
+  return c.y();
+}
+double plane_b(const Domain& d, const Vec3& c) {
+  const double t = wedge_angle(d);
+  return c.x() * std::sin(t) - c.y() * std::cos(t);
 }
 
 Vec3 rotate(const Vec3& v, double c, double s) {
@@ -39,7 +48,7 @@ Vec3 rotate(const Vec3& v, double c, double s) {
 
 // Back into the wedge 0 <= phi < theta by a whole number of sector rotations.
 Vec3 wrap(const Domain& d, const Vec3& v) {
-  if (d.sectors < 3) return v;
+  if (!d.periodic()) return v;
   const double t = wedge_angle(d);
   double phi = std::atan2(v.y(), v.x());
   if (phi < 0) phi += kTwoPi;
@@ -52,7 +61,9 @@ Vec3 wrap(const Domain& d, const Vec3& v) {
 // pushed inside at scale s.
 double surface_scale(const Domain& d, const Vec3& c, double r) {
   const double rho = std::hypot(c.x(), c.y());
-  return std::min({(d.radius - rho) / r, c.z() / r, (d.height - c.z()) / r});
+  const double s = std::min({(d.radius - rho) / r, c.z() / r, (d.height - c.z()) / r});
+  if (!d.radial_walls) return s;
+  return std::min({s, plane_a(c) / r, plane_b(d, c) / r});
 }
 
 Vec3 push_inside(const Domain& d, Vec3 c, double rs) {
@@ -63,6 +74,14 @@ Vec3 push_inside(const Domain& d, Vec3 c, double rs) {
     c.y() *= lim / rho;
   }
   c.z() = std::clamp(c.z(), std::min(rs, 0.5 * d.height), std::max(d.height - rs, 0.5 * d.height));
+  if (d.radial_walls) {
+    if (plane_a(c) < rs) c.y() = rs;
+    const double t = wedge_angle(d), gap = plane_b(d, c);
+    if (gap < rs) {  // along the inward normal (sin t, -cos t) of the second plane
+      c.x() += (rs - gap) * std::sin(t);
+      c.y() -= (rs - gap) * std::cos(t);
+    }
+  }
   return c;
 }
 
@@ -140,6 +159,8 @@ Packing jodrey_tory(const PackingParams& p) {
   const Domain& d = p.domain;
   if (!(d.radius > 0 && d.height > 0) || (d.sectors != 1 && d.sectors < 3))
     throw std::invalid_argument("packing: need radius > 0, height > 0, sectors 1 or >= 3");
+  if (d.radial_walls && d.sectors < 3)
+    throw std::invalid_argument("packing: radial walls need a wedge (sectors >= 3)");
   const std::size_t n = p.radii.size();
   Packing out;
   if (n == 0) return out;
@@ -214,10 +235,11 @@ double smallest_gap(const Domain& d, const std::vector<Vec3>& c, const std::vect
   for (std::size_t i = 0; i < c.size(); ++i) {
     const double rho = std::hypot(c[i].x(), c[i].y());
     g = std::min({g, d.radius - rho - r[i], c[i].z() - r[i], d.height - c[i].z() - r[i]});
-    if (d.sectors >= 3) {
+    if (d.periodic()) {
       double phi = std::atan2(c[i].y(), c[i].x());
       if (phi < -1e-12 || phi >= t + 1e-12) g = std::min(g, -1.0);  // outside the wedge
     }
+    if (d.radial_walls) g = std::min({g, plane_a(c[i]) - r[i], plane_b(d, c[i]) - r[i]});
     for (std::size_t j = 0; j < c.size(); ++j)
       for (int k = 0; k < ni; ++k) {
         if (j == i && k == 0) continue;

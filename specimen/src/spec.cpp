@@ -17,6 +17,12 @@ GenerateSpec read_generate_spec(const std::string& path) {
     s.domain.sectors = int(t.integer_or("sectors", 4));
     t.require(s.domain.sectors == 1 || s.domain.sectors >= 3, "sectors",
               "must be 1 (the full cylinder) or >= 3 (a wedge of 360/sectors degrees)");
+    const std::string b = t.string_or("boundary", "periodic");
+    t.require(b == "periodic" || b == "radial_walls", "boundary",
+              "expected \"periodic\" or \"radial_walls\"");
+    s.domain.radial_walls = b == "radial_walls";
+    t.require(!s.domain.radial_walls || s.domain.sectors >= 3, "boundary",
+              "radial walls need a wedge (sectors >= 3)");
     s.domain.radius = t.number("radius");
     t.require(s.domain.radius > 0, "radius", "must be positive [m]");
     s.domain.height = t.number("height");

@@ -8,7 +8,10 @@
 // (within `outward_angle` of the outward radial direction).
 // Areas (Fig. 3): the membrane sphere centres are unrolled onto S' (arc length R_c phi on the
 // cylinder of radius R_c, the mean radius of their centres, and z) and each gets the area of
-// its Voronoi cell, clipped exactly to the strip between the platens (voronoi_areas.hpp).
+// its Voronoi cell, clipped exactly to the strip between the platens (voronoi_areas.hpp);
+// between rigid radial walls the cells are clipped at the wedge ends too (the strip of twice
+// the width with the points mirrored about one end is periodic and symmetric, so its cells
+// end exactly on both end lines).
 // Forces: every step each membrane sphere receives pressure * area, radially inwards,
 // through its centre.
 // Updates: the set and the areas are recomputed when a sphere has moved more than
@@ -32,6 +35,7 @@ struct MembraneParams {
   double stress_tolerance = 0.05;             // relative |sigma_r - p| / p
   std::uint64_t check_interval = 100;         // steps between internal-stress checks
   int sectors = 1;                            // wedge of 2 pi / sectors (1: full cylinder)
+  bool radial_walls = false;                  // the wedge ends are rigid walls, not periodic
   std::size_t bottom_wall = 0, top_wall = 1;  // the platens bounding the strip in z
 };
 

@@ -32,6 +32,8 @@ class Outputs {
   void write_frame(const Simulation& sim);
   /// One row of macro.csv (a triaxial scene; the file is opened with the first row).
   void write_macro(const MacroRow& row);
+  /// The last time-series row and dump frame of a run, unless the intervals just wrote them.
+  void write_final(const Simulation& sim);
   void close();
   const std::string& dir() const { return dir_; }
 
@@ -46,6 +48,7 @@ class Outputs {
   void write_membrane_log();
   std::unique_ptr<dump::Writer> dump_;
   dump::Frame frame_;
+  std::uint64_t last_frame_step_ = ~std::uint64_t(0);
 };
 
 }  // namespace dem::scene

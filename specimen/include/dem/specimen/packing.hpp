@@ -14,7 +14,8 @@
 //
 // Domain: 0 <= z <= height, distance from the z axis <= radius, and, for sectors >= 3, the
 // wedge 0 <= phi < 2 pi / sectors with circumferential periodicity (a sphere near a plane sees
-// the rotated images of the spheres across it; near the axis, the images of all sectors).
+// the rotated images of the spheres across it; near the axis, the images of all sectors), or
+// bounded by the two rigid radial planes instead (`radial_walls`, the paper's alternative).
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -24,10 +25,12 @@
 namespace dem::specimen {
 
 struct Domain {
-  int sectors = 1;      // 1: the full cylinder; >= 3: a wedge of 2 pi / sectors
-  double radius = 0.0;  // [m]
-  double height = 0.0;  // [m]
+  int sectors = 1;            // 1: the full cylinder; >= 3: a wedge of 2 pi / sectors
+  double radius = 0.0;        // [m]
+  double height = 0.0;        // [m]
+  bool radial_walls = false;  // a wedge between rigid planes instead of periodic ones
   double volume() const;
+  bool periodic() const { return sectors >= 3 && !radial_walls; }
 };
 
 struct PackingParams {
