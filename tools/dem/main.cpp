@@ -4,6 +4,7 @@
 #include <exception>
 #include <string>
 
+#include "analysis_commands.hpp"
 #include "cmd_analyze.hpp"
 #include "cmd_generate.hpp"
 #include "commands_io.hpp"
@@ -71,9 +72,14 @@ int main(int argc, char** argv) {
   macro->add_option("--paper", paper, "Paper values to mark: mono, poly or none")
       ->check(CLI::IsMember({"mono", "poly", "none"}));
 
+  dem::cli::Action action;
+  dem::cli::add_micro_commands(*analyze, action);
+  dem::cli::add_strain_command(*analyze, action);
+
   CLI11_PARSE(app, argc, argv);
   try {
     if (*run) return cmd_run(scene_file, out_dir, threads, overwrite, quiet);
+    if (action) return action();
     if (*macro) return dem::cli::cmd_analyze_macro(runs, out_file, paper);
     if (*gen) return dem::cli::cmd_generate(spec_file, out_file, threads, overwrite);
     if (*info) return dem::cli::cmd_info(dump_path);
