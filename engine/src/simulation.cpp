@@ -352,6 +352,22 @@ Mat3 Simulation::contact_virial() const {
   return s;
 }
 
+Mat3 Simulation::wall_virial() const {
+  Mat3 s = Mat3::Zero();
+  const WallContactList& wc = wall_contacts_;
+  for (std::size_t w = 0; w < walls.size(); ++w) {
+    const PlanarWall& wl = walls[w];
+    for (std::int32_t c = wc.wall_begin[w]; c < wc.wall_begin[w + 1]; ++c) {
+      const std::int32_t i = wc.particle[c];
+      const double dist = (Vec3(p_.x[i], p_.y[i], p_.z[i]) - wl.point).dot(wl.normal);
+      if (!(dist < p_.radius[i])) continue;
+      s += particle_weight(std::size_t(i)) * Vec3(wc.fx[c], wc.fy[c], wc.fz[c]) *
+           (dist * wl.normal).transpose();
+    }
+  }
+  return s;
+}
+
 double Simulation::wall_normal_stiffness(std::size_t wall) const {
   const WallContactList& wc = wall_contacts_;
   const PlanarWall& w = walls[wall];

@@ -107,7 +107,9 @@ double Membrane::radial_stress(const Simulation& sim) const {
   // The mean horizontal normal stress (sigma_xx + sigma_yy)/2 of the Love–Weber average:
   // in equilibrium it equals the membrane's p sum(rho A)/(R_c sum A), i.e. p, whatever the
   // split between radial and hoop stress inside the specimen.
-  const Mat3 v = sim.contact_virial();
+  // Sphere–wall contacts count too: rigid radial walls carry part of the horizontal stress
+  // (platen contacts add nothing to xx and yy).
+  const Mat3 v = sim.contact_virial() + sim.wall_virial();
   return 0.5 * (v(0, 0) + v(1, 1)) / volume;
 }
 

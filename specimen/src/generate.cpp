@@ -193,6 +193,7 @@ GenerateResult generate(const GenerateSpec& s, std::FILE* log) {
                  "solid fraction %.3f of the nominal %.6g m^3\n",
                  count, pk.sweeps, res.placement_seconds, pp.scale,
                  solid * pp.scale * pp.scale * pp.scale / d.volume(), d.volume());
+  if (log) std::fflush(log);
 
   const auto t1 = clock::now();
   Expanded best;
@@ -208,6 +209,7 @@ GenerateResult generate(const GenerateSpec& s, std::FILE* log) {
                    res.trials.size(), mu, e.trial.void_ratio, s.void_ratio, s.tolerance,
                    (unsigned long long)e.trial.steps, e.trial.settled ? "" : " (not at rest)",
                    seconds_since(tt));
+    if (log) std::fflush(log);
     if (!have_best || std::abs(e.trial.void_ratio - s.void_ratio) <
                           std::abs(best.trial.void_ratio - s.void_ratio)) {
       best = std::move(e);

@@ -55,5 +55,21 @@ check "export-vtk" "$dem" export-vtk "$tmp/t2/dump.bin" --out "$tmp/vtk"
 check "vtk files" test -s "$tmp/vtk/particles.pvd"
 check "--version" "$dem" --version
 
+# dem generate: a small specimen, deterministic; a bad spec names its key; no overwrite.
+spec=$src/scenes/triaxial/specimens/test-small.toml
+check "generate" "$dem" generate "$spec" --out "$tmp/spec1.xyzr" --threads 1
+"$dem" generate "$spec" --out "$tmp/spec2.xyzr" --threads 2 > /dev/null
+check "generate deterministic across threads" cmp -s "$tmp/spec1.xyzr" "$tmp/spec2.xyzr"
+check "generate header" grep -q "^# void_ratio" "$tmp/spec1.xyzr"
+"$dem" generate "$spec" --out "$tmp/spec1.xyzr" 2>"$tmp/err"; rc=$?
+check "generate refuses to overwrite (exit $rc)" test $rc -eq 2
+printf '[specimen]\nradius = 0.02\nheight = 0.05\nvoid_ratio = 0.6\nradii = [0.0025]\nsectors = 2\n[material]\nshear_modulus = 1e9\npoisson_ratio = 0.3\ndensity = 1000\n' > "$tmp/bad_spec.toml"
+"$dem" generate "$tmp/bad_spec.toml" --out "$tmp/x.xyzr" 2>"$tmp/err"; rc=$?
+check "bad spec exit code 2 (got $rc)" test $rc -eq 2
+check "bad spec message names the key" grep -q "bad_spec.toml:6: \[specimen\] key 'sectors'" "$tmp/err"
+"$dem" analyze macro "$tmp/t1" 2>"$tmp/err"; rc=$?
+check "analyze macro without macro.csv (exit $rc)" test $rc -eq 2
+check "analyze macro message" grep -q "macro.csv: not found" "$tmp/err"
+
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]

@@ -132,6 +132,10 @@ class Simulation {
   /// Sum over touching sphere–sphere contacts of f (x) l (force on i, branch l = x_i - x_j),
   /// so that sigma = this / V is the Love–Weber stress, compression positive.
   Mat3 contact_virial() const;
+  /// The same over the touching sphere–wall contacts, with the branch from the contact point
+  /// on the wall to the sphere's centre: the part of the Love–Weber sum a wall-bounded volume
+  /// adds at its walls (platens give only the z column, radial walls the horizontal ones).
+  Mat3 wall_virial() const;
   /// Sum over the wall's touching contacts of dF_n/d(delta) = 2 E* sqrt(R* delta).
   double wall_normal_stiffness(std::size_t wall) const;
   /// Volume that the walls enclose when six walls form an axis-aligned box; 0 otherwise.

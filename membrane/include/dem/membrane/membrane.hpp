@@ -67,7 +67,8 @@ class Membrane : public ForceContributor {
   /// Recomputes the membrane set and areas now.
   void update(Simulation& sim, const std::string& trigger);
   /// Internal radial stress: the mean horizontal normal stress (sigma_xx + sigma_yy)/2 of the
-  /// Love–Weber average (1/V) sum f (x) l over the sphere–sphere contacts, V the wedge of
+  /// Love–Weber average (1/V) sum f (x) l over the sphere–sphere and sphere–wall contacts
+  /// (Simulation::contact_virial, wall_virial), V the wedge of
   /// radius R_c between the platens. (The radial component alone, with the radial direction
   /// at each contact, is lower by the hoop/radial anisotropy: 10% in tests/test_membrane.)
   double radial_stress(const Simulation& sim) const;
