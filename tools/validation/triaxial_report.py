@@ -96,9 +96,8 @@ def profile(dump_path, dz):
     last = None
     for fr in demdump.open_dump(dump_path):
         last = fr
-    p = last.particles()
-    rho = np.hypot(p["x"], p["y"]) + p["radius"]
-    z = p["z"]
+    rho = np.hypot(last.x, last.y) + last.radius
+    z = last.z
     edges = np.arange(z.min(), z.max() + dz, dz)
     zc, rc = [], []
     for a, b in zip(edges[:-1], edges[1:]):
