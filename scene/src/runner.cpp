@@ -1,6 +1,7 @@
 #include "dem/scene/runner.hpp"
 
 #include <omp.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -34,7 +35,7 @@ class Progress {
       : out_(out), total_(total), interval_(interval), quiet_(quiet) {
     tty_ = out && isatty(fileno(out));
     if (tty_) interval_ = 0.5;
-    start_ = last_ = clock::now();
+    start_ = last_ = stage_start_ = clock::now();
   }
   void update(std::uint64_t done, std::size_t n) {
     if (quiet_ || !out_) return;
@@ -85,6 +86,16 @@ class Progress {
   std::uint64_t stage_steps_ = 0;
 };
 
+volatile sig_atomic_t g_stop = 0;
+
+extern "C" void on_stop_signal(int sig) {
+  if (g_stop) {  // the second one: leave now
+    signal(sig, SIG_DFL);
+    raise(sig);
+  }
+  g_stop = sig;
+}
+
 std::string json_escape(const std::string& s) {
   std::string o;
   for (char c : s) {
@@ -97,6 +108,14 @@ std::string json_escape(const std::string& s) {
 
 }  // namespace
 
+void install_stop_handlers() {
+  struct sigaction sa {};
+  sa.sa_handler = on_stop_signal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
 void write_summary(const std::string& path, const Scene& scene, const RunResult& r, int threads) {
   const Simulation& sim = scene.sim;
   const std::string tmp = path + ".tmp";
@@ -104,6 +123,8 @@ void write_summary(const std::string& path, const Scene& scene, const RunResult&
   if (!f) throw InputError(path + ": cannot write");
   std::fprintf(f, "{\n  \"scene\": \"%s\",\n", json_escape(scene.name).c_str());
   std::fprintf(f, "  \"steps\": %llu,\n", (unsigned long long)sim.counters().step);
+  if (r.stop_signal)
+    std::fprintf(f, "  \"interrupted\": \"%s\",\n", r.stop_signal == SIGINT ? "SIGINT" : "SIGTERM");
   std::fprintf(f, "  \"time_s\": %.10e,\n", sim.counters().time);
   std::fprintf(f, "  \"dt_s\": %.10e,\n", sim.params.dt);
   std::fprintf(f, "  \"particles\": %zu,\n", sim.particles().size());
@@ -192,7 +213,7 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
       return s < scene.steps;
     };
     Triaxial::Stage stage = tx ? tx->stage() : Triaxial::Stage::Done;
-    for (; more(steps_done); ++steps_done) {
+    for (; more(steps_done) && !g_stop; ++steps_done) {
       sim.step();
       if (out) {
         ScopedPhase sp(sim.timers(), Phase::Output);
@@ -231,6 +252,10 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   progress.finish();
   RunResult r;
+  r.stop_signal = g_stop;
+  if (g_stop && log)
+    std::fprintf(log, "stopped by %s after step %llu: outputs closed, summary written\n",
+                 g_stop == SIGINT ? "SIGINT" : "SIGTERM", (unsigned long long)sim.counters().step);
   r.wall_seconds = wall;
   r.particle_steps_per_second =
       wall > 0 ? double(steps_done) * double(sim.particles().size()) / wall : 0.0;

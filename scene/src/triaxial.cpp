@@ -1,5 +1,6 @@
 #include "dem/scene/triaxial.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -47,6 +48,10 @@ void Triaxial::after_step(Simulation& sim) {
                     std::abs(s.bottom_force / s.area - s3) < p_.tolerance * s3 &&
                     std::abs(s.radial_stress - s3) < p_.tolerance * s3;
     steady_ = ok ? steady_ + 1 : 0;
+    worst_error_ =
+        std::max({std::abs(s.top_force / s.area - s3), std::abs(s.bottom_force / s.area - s3),
+                  std::abs(s.radial_stress - s3)}) /
+        s3;
     const bool out_of_steps = step - stage_start_ >= p_.consolidation_max_steps;
     if (steady_ >= 2 || out_of_steps) {
       char buf[400];
@@ -131,7 +136,8 @@ double Triaxial::progress() const {
 std::string Triaxial::status() const {
   char buf[160];
   if (stage_ == Stage::Consolidation)
-    std::snprintf(buf, sizeof buf, "consolidation");
+    std::snprintf(buf, sizeof buf, "consolidation, stresses within %.1f%% of sigma3 (goal %.1f%%)",
+                  100 * worst_error_, 100 * p_.tolerance);
   else
     std::snprintf(buf, sizeof buf, "shear, axial strain %.2f%% of %.3g%%", 100 * strain_,
                   100 * p_.axial_strain);

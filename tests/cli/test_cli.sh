@@ -49,6 +49,18 @@ check "unstable run message" grep -q "dem: stopped: step [0-9]* (t = .*dt_raylei
 check "unstable run kept its time series" test "$(wc -l < "$tmp/unstable/timeseries.csv")" -gt 1
 check "unstable run kept its dump frames" "$dem" info "$tmp/unstable/dump.bin"
 
+# SIGTERM stops a run after the current step with its outputs whole: exit 143, summary
+# marked interrupted, the dump readable to its last frame.
+cat > "$tmp/long.toml" <<EOF
+$(sed 's/^steps = .*/steps = 100000000/' "$scene")
+EOF
+sed -i "s|^file = \"|file = \"$(dirname "$scene")/|" "$tmp/long.toml"
+"$dem" run "$tmp/long.toml" --out "$tmp/long" --quiet & pid=$!
+sleep 2; kill -TERM $pid; wait $pid; rc=$?
+check "SIGTERM exit code 143 (got $rc)" test $rc -eq 143
+check "SIGTERM summary marked" grep -q '"interrupted": "SIGTERM"' "$tmp/long/summary.json"
+check "SIGTERM dump readable" "$dem" info "$tmp/long/dump.bin"
+
 # info and export-vtk on the dump.
 check "info" "$dem" info "$tmp/t2/dump.bin"
 check "export-vtk" "$dem" export-vtk "$tmp/t2/dump.bin" --out "$tmp/vtk"

@@ -22,8 +22,9 @@ int cmd_run(const std::string& scene_file, const std::string& out, int threads, 
   opt.threads = threads;
   opt.overwrite = overwrite;
   opt.quiet = quiet;
-  dem::scene::run_scene(*scene, opt);
-  return 0;
+  dem::scene::install_stop_handlers();
+  const dem::scene::RunResult r = dem::scene::run_scene(*scene, opt);
+  return r.stop_signal ? 128 + r.stop_signal : 0;
 }
 
 }  // namespace

@@ -21,7 +21,12 @@ struct RunResult {
   double particle_steps_per_second = 0.0;
   double contacts_per_particle = 0.0;
   double mean_stress_pa = 0.0;
+  int stop_signal = 0;  // SIGINT or SIGTERM if the run was stopped by one, else 0
 };
+
+/// Makes SIGINT and SIGTERM stop a run after the step in progress, with every output closed
+/// whole and summary.json written (marked "interrupted"); a second signal kills at once.
+void install_stop_handlers();
 
 RunResult run_scene(Scene& scene, const RunOptions& opt);
 

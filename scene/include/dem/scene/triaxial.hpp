@@ -92,6 +92,7 @@ class Triaxial : public StepHook {
   Stage stage_ = Stage::Consolidation;
   std::uint64_t stage_start_ = 0, consolidation_steps_ = 0;
   int steady_ = 0;
+  double worst_error_ = 1.0;  // at the last consolidation check, relative to sigma3
   SpecimenState s0_;  // at the start of shearing
   std::size_t n0_ = 0;
   double h0_ = 0, rate_ = 0, inertial_ = 0, strain_ = 0;
