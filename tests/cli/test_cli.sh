@@ -83,5 +83,17 @@ check "bad spec message names the key" grep -q "bad_spec.toml:6: \[specimen\] ke
 check "analyze macro without macro.csv (exit $rc)" test $rc -eq 2
 check "analyze macro message" grep -q "macro.csv: not found" "$tmp/err"
 
+# dem analyze over a dump: coordination and a region of our own; a bad region is exit 2.
+check "analyze coordination" "$dem" analyze coordination "$tmp/t2/dump.bin" --out "$tmp/an" --no-plot --quiet
+check "coordination.csv" test -s "$tmp/an/coordination.csv"
+check "analyze stress in a box" "$dem" analyze stress "$tmp/t2/dump.bin" --out "$tmp/an2" --no-plot --quiet --region "box:lo=-1,-1,-1;hi=1,1,1"
+"$dem" analyze stress "$tmp/t2/dump.bin" --out "$tmp/an3" --region "cylinder:r_out=-1" 2>"$tmp/err"; rc=$?
+check "bad region exit code 2 (got $rc)" test $rc -eq 2
+check "bad region message names the key" grep -q "r_out" "$tmp/err"
+check "analyze strain" "$dem" analyze strain "$tmp/t2/dump.bin" --from first --to last --out "$tmp/st" --no-plot --grid particles
+check "strain csv" test -n "$(ls "$tmp"/st/*.csv 2>/dev/null)"
+"$dem" analyze strain "$tmp/t2/dump.bin" --from 123456789 --to last --out "$tmp/st2" 2>"$tmp/err"; rc=$?
+check "strain missing frame exit 2 (got $rc)" test $rc -eq 2
+
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]
