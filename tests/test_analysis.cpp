@@ -434,6 +434,71 @@ TEST(AnalysisStress, UnboundedOrEmptyRegionsAreRefused) {
   EXPECT_TRUE(std::isnan(s.ratio()));
 }
 
+// ---- porosity and void ratio ---------------------------------------------------------------
+
+TEST(AnalysisPorosity, FccBlockGivesTheLatticePorosity) {
+  // A box of 2 x 2 x 2 unit cells at an arbitrary offset, strictly inside the lattice: the
+  // solid fraction of whole cells of FCC is pi / (3 sqrt 2), whatever the offset.
+  const double a = 0.01;
+  const Frame f = lattice_full(a, 4 * a, sym_stress());
+  const Vec3 lo(-1.13 * a, -0.71 * a, -0.87 * a);
+  const PorosityResult p = porosity(FrameView(f), Region::box(lo, lo + Vec3::Constant(2 * a)));
+  const double n_fcc = 1.0 - kPi / (3.0 * std::sqrt(2.0));  // 0.25952
+  EXPECT_NEAR(p.volume, 8 * a * a * a, 1e-18);
+  EXPECT_NEAR(p.porosity, n_fcc, 2e-3);
+  EXPECT_NEAR(p.void_ratio, n_fcc / (1 - n_fcc), 4e-3);
+  EXPECT_GT(p.spheres_cut, 32u);  // 32 spheres' worth of solid, cut by every face
+}
+
+TEST(AnalysisPorosity, SingleSphereWholeHalfAndCapAreExact) {
+  Frame f;
+  const double r = 0.2;
+  add_particle(f, 1, Vec3(0.5, 0.5, 0.5), r);
+  const FrameView v(f);
+  const double vs = 4.0 / 3.0 * kPi * r * r * r;
+  // Wholly inside the unit box: its exact volume fraction.
+  const PorosityResult in = porosity(v, Region::box(Vec3::Zero(), Vec3::Ones()));
+  EXPECT_NEAR(1.0 - in.porosity, vs, 1e-3);
+  EXPECT_NEAR(in.solid, vs, 1e-12 * vs);
+  EXPECT_EQ(in.spheres_cut, 1u);
+  // Cut through its centre by the box face: half of it.
+  const PorosityResult half = porosity(v, Region::box(Vec3(0, 0, 0.5), Vec3(1, 1, 1.5)));
+  EXPECT_NEAR(half.solid / vs, 0.5, 1e-3);
+  // A cap cut by a vertical plane x = 0.5 + d: the columns are cut sideways, so the error
+  // is first order in the spacing (a column counts wholly in or out); the cap volume is
+  // pi (r - d)^2 (2 r + d) / 3, at the default spacing r/5 and at r/40.
+  const double d = 0.37 * r;
+  const double cap = kPi * (r - d) * (r - d) * (2 * r + d) / 3.0;
+  const Region side = Region::box(Vec3(0.5 + d, 0, 0), Vec3(1, 1, 1));
+  EXPECT_NEAR(porosity(v, side).solid / vs, cap / vs, 0.05);
+  EXPECT_NEAR(porosity(v, side, r / 40).solid / vs, cap / vs, 5e-3);
+}
+
+TEST(AnalysisPorosity, QuadrantWithImagesEqualsTheFullLattice) {
+  // A cylinder about the axis: the quadrant's solid (sphere on the axis at 1/4, spheres
+  // sticking out of the sector counted through their images) is a quarter of the full one.
+  const double a = 0.01;
+  const Frame full = lattice_full(a, 4 * a, sym_stress()),
+              quad = lattice_quadrant(a, 4 * a, sym_stress());
+  const Region cyl = Region::cylinder(2.3 * a, -1.6 * a, 1.9 * a);
+  const PorosityResult pf = porosity(FrameView(full), cyl), pq = porosity(FrameView(quad), cyl);
+  EXPECT_NEAR(4 * pq.volume, pf.volume, 1e-12 * pf.volume);
+  EXPECT_NEAR(4 * pq.solid, pf.solid, 1e-9 * pf.solid);
+  EXPECT_NEAR(pq.porosity, pf.porosity, 1e-9);
+  EXPECT_NEAR(pf.porosity, 1.0 - kPi / (3.0 * std::sqrt(2.0)), 0.05);  // not whole cells
+}
+
+TEST(AnalysisPorosity, EmptyRegionHasPorosityOneAndSlabsAreRefused) {
+  const Frame f = lattice_full(0.01, 0.02, sym_stress());
+  const FrameView v(f);
+  const PorosityResult e = porosity(v, Region::box(Vec3(5, 5, 5), Vec3(6, 6, 6)));
+  EXPECT_EQ(e.solid, 0.0);
+  EXPECT_EQ(e.porosity, 1.0);
+  EXPECT_TRUE(std::isinf(e.void_ratio));
+  EXPECT_EQ(e.spheres_cut, 0u);
+  EXPECT_THROW(porosity(v, Region::slab(Vec3::UnitZ(), 0, 1)), RegionError);
+}
+
 // ---- fabric ---------------------------------------------------------------------------------
 
 TEST(AnalysisFabric, FccNeighboursGiveAThirdOfTheIdentity) {

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <optional>
@@ -70,6 +71,7 @@ struct Options {
   double k = 1.0;
   std::string from = "first", to = "last", plane = "xz";
   int bands = 20;
+  double void_spacing = 0.0;  // coordination: column spacing of the solid volume, 0 = r_min/5
 };
 
 void add_common(CLI::App* sub, Common& c, const std::string& default_frames) {
@@ -345,7 +347,8 @@ int run_coordination(const Options& o) {
   if (o.size_bins != "auto") fixed_classes = an::size_classes_from_edges(parse_edges(o.size_bins));
   const std::string csv = out_file(o.c, "coordination.csv");
   an::CsvWriter w(csv, cols({"region", "class", "spheres", "contacts", "Z", "N0", "N1",
-                             "Z_thornton", "spheres_mech", "rattlers", "Z_mech"}));
+                             "Z_thornton", "spheres_mech", "rattlers", "Z_mech", "volume_m3",
+                             "solid_m3", "porosity", "void_ratio"}));
   const auto t0 = std::chrono::steady_clock::now();
   double t_measure = 0.0;
   bool first = true;
@@ -367,20 +370,32 @@ int run_coordination(const Options& o) {
         const an::FrameView v(f);
         const an::ContactCounts counts = an::contact_counts(v);
         std::vector<an::CoordinationResult> res;
-        for (const auto& t : targets) res.push_back(an::coordination(v, counts, t.region, classes));
+        // Porosity and void ratio of the bounded regions (not of slabs or the whole specimen).
+        std::vector<std::optional<an::PorosityResult>> por;
+        for (const auto& t : targets) {
+          res.push_back(an::coordination(v, counts, t.region, classes));
+          por.emplace_back();
+          if (t.region && t.region->shape() != an::Shape::slab)
+            por.back() = an::porosity(v, *t.region, o.void_spacing);
+        }
         t_measure += seconds_since(t1);
+        const double nan = std::numeric_limits<double>::quiet_NaN();
         auto row = [&](const std::string& region, const std::string& cls,
-                       const an::CoordinationStats& st) {
+                       const an::CoordinationStats& st, const an::PorosityResult* p) {
           frame_cells(w, k, f, eps);
           w << region << cls << st.spheres << st.contacts << st.z << st.n0 << st.n1 << st.z_thornton
             << st.spheres_mech << st.rattlers << st.z_mech;
+          if (p)
+            w << p->volume << p->solid << p->porosity << p->void_ratio;
+          else
+            w << nan << nan << nan << nan;
           w.end_row();
         };
         for (std::size_t i = 0; i < targets.size(); ++i) {
-          row(targets[i].name, "all", res[i].total);
+          row(targets[i].name, "all", res[i].total, por[i] ? &*por[i] : nullptr);
           if (classes.classes() > 1)
             for (std::size_t c = 0; c < classes.classes(); ++c)
-              row(targets[i].name, classes.labels[c], res[i].by_class[c]);
+              row(targets[i].name, classes.labels[c], res[i].by_class[c], nullptr);
         }
       });
   w.close();
@@ -639,6 +654,10 @@ void add_micro_commands(CLI::App& analyze, Action& action) {
     add_regions(sub, *o, "the zones of Fig. 10 and the whole specimen");
     sub->add_option("--size-bins", o->size_bins,
                     "Radius classes: auto (one per distinct radius, up to 8) or edges r0,r1,...");
+    sub->add_option("--void-spacing", o->void_spacing,
+                    "Column spacing (m) of the solid volume for porosity and void ratio of "
+                    "bounded regions (default r_min/5)")
+        ->check(CLI::PositiveNumber);
   }
   {
     auto [sub, o] = reg("forces", "Strong contact force network and rose per zone (Figs 11-14)",

@@ -314,6 +314,74 @@ CoordinationResult coordination(const FrameView& v, const ContactCounts& counts,
   return out;
 }
 
+// ---- solid volume, porosity, void ratio ----------------------------------------------------
+
+PorosityResult porosity(const FrameView& v, const Region& region_in, double spacing) {
+  const Region region = region_in.in_wedge(v.frame().wedge_angle);
+  PorosityResult out;
+  out.volume = region.volume();
+  if (!std::isfinite(out.volume))
+    throw RegionError(describe(region_in) + " is unbounded: its porosity is undefined");
+  if (!(out.volume > 0.0))
+    throw RegionError(describe(region_in) + " has no volume inside the wedge of the dump");
+  const dump::Frame& f = v.frame();
+  if (!(spacing > 0.0)) {
+    double rmin = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 0; i < f.particles(); ++i) rmin = std::min(rmin, f.radius[i]);
+    spacing = std::isfinite(rmin) ? rmin / 5.0 : 1.0;
+  }
+  // Quick rejection, invariant under the sector rotations: the region's z range and, for a
+  // cylinder, its radial range.
+  double zlo = -std::numeric_limits<double>::infinity(), zhi = -zlo;
+  double rlo = 0.0, rhi = std::numeric_limits<double>::infinity();
+  switch (region.shape()) {
+    case Shape::cylinder:
+      zlo = region.z0(), zhi = region.z1(), rlo = region.r_in(), rhi = region.r_out();
+      break;
+    case Shape::box:
+      zlo = region.lo().z(), zhi = region.hi().z();
+      break;
+    case Shape::sphere:
+      zlo = region.centre().z() - region.radius(), zhi = region.centre().z() + region.radius();
+      break;
+    case Shape::slab:
+      break;
+  }
+  double solid = 0.0;
+  std::size_t cut = 0;
+  for (std::size_t i = 0; i < f.particles(); ++i) {
+    const double r = f.radius[i];
+    const Vec3 c = v.position(i);
+    if (c.z() + r < zlo || c.z() - r > zhi) continue;
+    const double rho = std::hypot(c.x(), c.y());
+    if (rho + r < rlo || rho - r > rhi) continue;
+    const int m = std::max(4, static_cast<int>(std::ceil(2.0 * r / spacing)));
+    const double h = 2.0 * r / m;
+    double chords = 0.0, inside = 0.0;
+    for (int a = 0; a < m; ++a) {
+      const double dx = -r + (a + 0.5) * h;
+      for (int b = 0; b < m; ++b) {
+        const double dy = -r + (b + 0.5) * h;
+        const double q = r * r - dx * dx - dy * dy;
+        if (q <= 0.0) continue;
+        const double half = std::sqrt(q);
+        chords += half;
+        const Vec3 p0(c.x() + dx, c.y() + dy, c.z() - half), p1(p0.x(), p0.y(), c.z() + half);
+        inside += half * region.segment_fraction(p0, p1);
+      }
+    }
+    if (!(inside > 0.0)) continue;
+    ++cut;
+    solid += v.particle_weight(i) * (4.0 / 3.0) * std::numbers::pi * r * r * r * inside / chords;
+  }
+  out.solid = solid;
+  out.spheres_cut = cut;
+  out.porosity = 1.0 - solid / out.volume;
+  out.void_ratio = out.porosity < 1.0 ? out.porosity / (1.0 - out.porosity)
+                                      : std::numeric_limits<double>::infinity();
+  return out;
+}
+
 // ---- forces ---------------------------------------------------------------------------------
 
 ForceStats force_stats(const FrameView& v, double k) {

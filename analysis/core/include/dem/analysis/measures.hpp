@@ -99,6 +99,27 @@ struct CoordinationResult {
 CoordinationResult coordination(const FrameView& v, const ContactCounts& counts,
                                 const std::optional<Region>& region, const SizeClasses& classes);
 
+// ---- solid volume, porosity, void ratio ------------------------------------------------
+
+struct PorosityResult {
+  double volume = 0.0;          // region volume (its part in the wedge of a wedge dump)
+  double solid = 0.0;           // volume of the parts of the spheres inside the region
+  double porosity = 0.0;        // n = 1 - solid / volume (1 for a region without spheres)
+  double void_ratio = 0.0;      // e = n / (1 - n) (+inf for a region without spheres)
+  std::size_t spheres_cut = 0;  // spheres that meet the region (partly or wholly inside)
+};
+/// Solid volume of the spheres inside the region, counting the part of each sphere inside
+/// (not only centres inside). Per sphere, the sphere is cut into vertical columns on a square
+/// grid of `spacing` (0: r_min / 5 over the frame's radii; at least 4 columns per diameter);
+/// each column's chord is cut exactly by the region (Region::segment_fraction) and the
+/// sphere's share is sum(chord x share) / sum(chord) times its exact volume 4/3 pi r^3, so a
+/// sphere wholly inside or outside counts exactly. In a wedge dump the periodic membership
+/// of the region maps the part of a sphere sticking out of the sector onto its image's part
+/// inside, and a sphere on the axis weighs 1/n. Overlaps between spheres are counted twice
+/// (second order in the overlap, negligible at DEM overlaps). Throws RegionError for an
+/// unbounded region (slab) or one without volume in the wedge.
+PorosityResult porosity(const FrameView& v, const Region& region, double spacing = 0.0);
+
 // ---- contact forces --------------------------------------------------------------------
 
 struct ForceStats {
