@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "dem/dump.hpp"
 #include "dem/scene/runner.hpp"
 #include "dem/scene/scene.hpp"
 #include "dem/scene/triaxial.hpp"
@@ -96,6 +97,9 @@ tolerance = 0.01
 inertial_number = 1.0e-3
 axial_strain = 0.08
 macro_interval = 2000
+dump_strains = [0.02, 0.05]
+[output]
+dump_interval = 100000000
 )";
   auto sc = scene::load_scene((dir / "scene.toml").string());
   ASSERT_TRUE(sc->triaxial);
@@ -146,6 +150,15 @@ macro_interval = 2000
        {"\"phi_peak_deg\"", "\"phi_peak_area_corrected_deg\"", "\"phi_peak_axial_strain\"",
         "\"initial_particles\"", "\"initial_void_ratio\""})
     EXPECT_NE(summary.find(k), std::string::npos) << k;
+  // Dump frames: the start, one as shearing passes each of dump_strains, and the end.
+  {
+    dump::Reader rd;
+    rd.open((dir / "out" / "dump.bin").string());
+    dump::Frame f;
+    int frames = 0;
+    while (rd.next(f)) ++frames;
+    EXPECT_EQ(frames, 4);
+  }
   const double phi = std::asin(peak) * 180 / M_PI;
   std::printf(
       "small triaxial: %zu spheres, e0 %.4f, peak sin(phi) %.4f (%.2f deg) at %.4f, "

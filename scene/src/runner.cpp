@@ -230,6 +230,7 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
           tx->record(row);
           if (out) out->write_macro(row);
         }
+        if (tx->take_dump_request() && out) out->write_frame(sim);
         const std::string msg = tx->take_log();
         if (!msg.empty() && log) {
           progress.finish();

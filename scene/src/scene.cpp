@@ -340,6 +340,12 @@ void read_triaxial(const TableReader& top, Scene& sc) {
   const std::int64_t mi = s.integer_or("macro_interval", std::int64_t(p.macro_interval));
   s.require(mi > 0, "macro_interval", "must be positive (steps between macro.csv rows)");
   p.macro_interval = std::uint64_t(mi);
+  if (s.has("dump_strains")) {
+    p.dump_strains = s.numbers("dump_strains");
+    for (std::size_t k = 0; k < p.dump_strains.size(); ++k)
+      s.require(p.dump_strains[k] > 0 && (k == 0 || p.dump_strains[k] > p.dump_strains[k - 1]),
+                "dump_strains", "expected increasing positive axial strains");
+  }
   s.finish();
   t.finish();
   sc.triaxial = std::make_shared<Triaxial>(p, sc.membrane);

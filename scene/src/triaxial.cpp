@@ -75,6 +75,10 @@ void Triaxial::after_step(Simulation& sim) {
     ++summed_;
     const double h = sim.walls[p_.top_wall].point.z() - sim.walls[p_.bottom_wall].point.z();
     strain_ = (h0_ - h) / h0_;
+    while (next_dump_ < p_.dump_strains.size() && strain_ >= p_.dump_strains[next_dump_]) {
+      ++next_dump_;
+      dump_request_ = true;
+    }
     if (strain_ >= p_.axial_strain) {
       sim.walls[p_.top_wall].velocity = Vec3::Zero();
       sim.walls[p_.bottom_wall].velocity = Vec3::Zero();

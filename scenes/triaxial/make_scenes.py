@@ -74,6 +74,7 @@ platens = "{platens}"
 inertial_number = 5.0e-4
 axial_strain = 0.15
 macro_interval = {macro_interval}
+dump_strains = [0.031, 0.061, 0.092, 0.122, 0.123]  # Table 1 and Fig. 17 of the paper
 
 [output]
 timeseries_interval = 5000

@@ -24,6 +24,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "dem/boundaries/platens.hpp"
 #include "dem/membrane/membrane.hpp"
@@ -45,6 +46,7 @@ struct TriaxialParams {
   double inertial_number = 0.0;
   double axial_strain = 0.15;
   std::uint64_t macro_interval = 500;
+  std::vector<double> dump_strains;  // extra dump frames when shearing passes these strains
 };
 
 struct MacroRow {
@@ -74,6 +76,12 @@ class Triaxial : public StepHook {
   static void write_row(std::FILE* f, const MacroRow& r);
   /// Tracks the peaks; called with every row written.
   void record(const MacroRow& r);
+  /// True once each time shearing passes one of `dump_strains` (the runner writes a frame).
+  bool take_dump_request() {
+    const bool r = dump_request_;
+    dump_request_ = false;
+    return r;
+  }
   /// Lines for the run log (stage changes, warnings) since the last call.
   std::string take_log();
   /// Adds the triaxial keys to summary.json (each line ends with ",\n").
@@ -93,7 +101,7 @@ class Triaxial : public StepHook {
   std::uint64_t stage_start_ = 0, consolidation_steps_ = 0;
   int steady_ = 0;
   double worst_error_ = 1.0;  // at the last consolidation check, relative to sigma3
-  SpecimenState s0_;  // at the start of shearing
+  SpecimenState s0_;          // at the start of shearing
   std::size_t n0_ = 0;
   double h0_ = 0, rate_ = 0, inertial_ = 0, strain_ = 0;
   bool area_known_ = false;
@@ -103,6 +111,8 @@ class Triaxial : public StepHook {
   double sum_top_ = 0, sum_bottom_ = 0;
   std::uint64_t summed_ = 0;
   std::string log_;
+  std::size_t next_dump_ = 0;
+  bool dump_request_ = false;
 };
 
 }  // namespace dem::scene
