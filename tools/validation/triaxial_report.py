@@ -158,7 +158,10 @@ def main():
          "`tools/validation/run_triaxial.sh` (scenes/triaxial/; every scene is written by "
          "scenes/triaxial/make_scenes.py). Stresses are forces over the cross-section of the "
          "surface S' the membrane loads and sigma3 is the membrane pressure; the void ratio is "
-         "over the outer envelope of the membrane spheres (docs/triaxial.md).", "",
+         "over the outer envelope of the membrane spheres (docs/triaxial.md). Run time is the step "
+         "loop's wall clock as summary.json records it: runs made while the 2 cores were shared "
+         "(with other runs, builds) take several times longer — the default scene alone took "
+         "5.9 min (docs/performance.md).", "",
          "| scene | quantity | paper | ours | difference | within target | "
          "spheres | e0 | run time | threads |", "|---|---|---|---|---|---|---|---|---|---|"]
     for name, key, paper, tol, note in TARGETS:
