@@ -160,8 +160,11 @@ def main():
          "surface S' the membrane loads and sigma3 is the membrane pressure; the void ratio is "
          "over the outer envelope of the membrane spheres (docs/triaxial.md). Run time is the step "
          "loop's wall clock as summary.json records it: runs made while the 2 cores were shared "
-         "(with other runs, builds) take several times longer — the default scene alone took "
-         "5.9 min (docs/performance.md).", "",
+         "(with other runs, builds) take several times longer — the default scene alone on the "
+         "quiet machine: 206 s step loop, 3 min 27 s in all, 1.18e7 particle-steps/s "
+         "(`time build/bin/dem run scenes/triaxial/mono-periodic.toml --out DIR --quiet`). The "
+         "rigid-wall specimen is looser (e0 0.634: frictionless expansion between rigid walls "
+         "reaches no denser, scenes/triaxial/specimens/mono-quadrant-walls.toml).", "",
          "| scene | quantity | paper | ours | difference | within target | "
          "spheres | e0 | run time | threads |", "|---|---|---|---|---|---|---|---|---|---|"]
     for name, key, paper, tol, note in TARGETS:
