@@ -6,6 +6,10 @@
 
 namespace dem::cli {
 
+/// Runs /usr/bin/python3 DEM_TOOLS_DIR/<script> args...; returns its exit status (127 if
+/// python cannot be started).
+int run_python_script(const std::string& script, const std::vector<std::string>& script_args);
+
 /// Runs the plot script on the run folders; returns its exit status.
 int cmd_analyze_macro(const std::vector<std::string>& runs, const std::string& out,
                       const std::string& paper);

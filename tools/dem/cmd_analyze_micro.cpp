@@ -2,8 +2,6 @@
 // micro-scale measures of issue 6 (analysis/core, docs/analysis.md). Each writes CSV into DIR
 // and, unless --no-plot, a PNG drawn by tools/analysis/plot_micro.py.
 #include <omp.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -18,6 +16,7 @@
 #include <vector>
 
 #include "analysis_commands.hpp"
+#include "cmd_analyze.hpp"
 #include "dem/analysis/csv.hpp"
 #include "dem/analysis/frames.hpp"
 #include "dem/analysis/measures.hpp"
@@ -26,26 +25,6 @@
 #include "dem/scene/toml_reader.hpp"
 
 namespace dem::cli {
-
-/// Runs /usr/bin/python3 DEM_TOOLS_DIR/<script> args...; returns its exit status.
-int run_python_script(const std::string& script, const std::vector<std::string>& script_args) {
-  std::vector<std::string> args{"/usr/bin/python3", std::string(DEM_TOOLS_DIR) + "/" + script};
-  args.insert(args.end(), script_args.begin(), script_args.end());
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::fflush(stdout);
-  std::fflush(stderr);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    execv(argv[0], argv.data());
-    std::perror("dem analyze: /usr/bin/python3");
-    _exit(127);
-  }
-  int status = 0;
-  if (pid < 0 || waitpid(pid, &status, 0) < 0) return 1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
-}
 
 namespace {
 

@@ -3,11 +3,10 @@
 // Delaunay tessellation; writes strain.csv, strain_summary.json and the Fig. 17-like maps
 // (tools/analysis/plot_strain.py).
 #include "analysis_commands.hpp"
+#include "cmd_analyze.hpp"
 
 #if __has_include("dem/analysis/strain.hpp")  // dem_analysis_strain is built (analysis/strain)
 #include <omp.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -97,22 +96,7 @@ std::string json_tensor(const st::Estimate& e) {
 }
 
 int run_plot(const std::string& csv, const std::string& meta, const std::string& out_dir) {
-  const std::string script = std::string(DEM_TOOLS_DIR) + "/analysis/plot_strain.py";
-  std::vector<std::string> args{"/usr/bin/python3", script, csv, "--meta", meta, "--out", out_dir};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::fflush(stdout);
-  std::fflush(stderr);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    execv(argv[0], argv.data());
-    std::perror("dem analyze strain: /usr/bin/python3");
-    _exit(127);
-  }
-  int status = 0;
-  if (pid < 0 || waitpid(pid, &status, 0) < 0) return 1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 1;
+  return run_python_script("analysis/plot_strain.py", {csv, "--meta", meta, "--out", out_dir});
 }
 
 int cmd_strain(const StrainArgs& a) {
