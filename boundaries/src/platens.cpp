@@ -5,6 +5,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "dem/state_io.hpp"
+
 namespace dem::boundaries {
 
 double set_platen_strain_rate(Simulation& sim, std::size_t wall, double rate, double h0,
@@ -63,5 +65,11 @@ void add_radial_walls(Simulation& sim, int sectors, std::uint32_t material) {
     sim.walls.push_back(*w);
   }
 }
+
+template <class A>
+void ServoPlaten::state(A& ar) {
+  ar(stress_, area_, velocity_);
+}
+DEM_STATE_FUNCTIONS(ServoPlaten)
 
 }  // namespace dem::boundaries

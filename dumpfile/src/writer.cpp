@@ -75,6 +75,32 @@ void Writer::open(const std::string& path) {
     file_ = nullptr;
     throw std::runtime_error(path + ": cannot write dump header: " + why);
   }
+  bytes_ = h.size();
+}
+
+void Writer::open_append(const std::string& path, std::uint64_t bytes, std::uint64_t frames) {
+  close();
+  path_ = path;
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) throw std::runtime_error(path + ": cannot open dump to continue it: " + errno_text());
+  unsigned char magic[sizeof wire::kFileMagic] = {};
+  const bool ok = std::fread(magic, 1, sizeof magic, f) == sizeof magic &&
+                  std::memcmp(magic, wire::kFileMagic, sizeof magic) == 0;
+  std::fseek(f, 0, SEEK_END);
+  const long size = std::ftell(f);
+  std::fclose(f);
+  if (!ok) throw std::runtime_error(path + ": not a dem dump file (bad magic); cannot continue it");
+  if (size < 0 || std::uint64_t(size) < bytes || bytes < wire::kHeaderSize)
+    throw std::runtime_error(path + ": has " + std::to_string(size) +
+                             " bytes, the checkpoint needs " + std::to_string(bytes) +
+                             "; the dump is not the one the checkpoint saw");
+  if (::truncate(path.c_str(), off_t(bytes)) != 0)
+    throw std::runtime_error(path + ": cannot cut to " + std::to_string(bytes) +
+                             " bytes: " + errno_text());
+  file_ = std::fopen(path.c_str(), "ab");
+  if (!file_) throw std::runtime_error(path + ": cannot open to append: " + errno_text());
+  frames_ = frames;
+  bytes_ = bytes;
 }
 
 void Writer::write(const Frame& f) {
@@ -116,6 +142,7 @@ void Writer::write(const Frame& f) {
   if (fsync_ && ::fsync(::fileno(file_)) != 0 && errno != EINVAL)
     throw std::runtime_error(where + ": fsync failed: " + errno_text());
   ++frames_;
+  bytes_ += buf_.size();
 }
 
 void Writer::close() {

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "dem/membrane/voronoi_areas.hpp"
+#include "dem/state_io.hpp"
 
 namespace dem::membrane {
 
@@ -282,5 +283,17 @@ void Membrane::write_cells(const Simulation& sim, const std::string& path) const
                    p_.pressure * v.area[m], k, v.cells[m][k].s, v.cells[m][k].z);
   std::fclose(f);
 }
+
+template <class A>
+void serialize(A& ar, MembraneUpdate& u) {
+  ar(u.step, u.spheres, u.radius, u.coverage_error, u.radial_stress, u.trigger);
+}
+
+template <class A>
+void Membrane::state(A& ar) {
+  ar(p_.pressure, members_, area_, member_id_, ref_x_, ref_y_, ref_z_, ref_id_);
+  ar(seen_rebuilds_, updates_, total_force_, lateral_area_, radius_, last_, history_);
+}
+DEM_STATE_FUNCTIONS(Membrane)
 
 }  // namespace dem::membrane

@@ -1,10 +1,13 @@
 #include "dem/scene/outputs.hpp"
 
+#include <unistd.h>
+
 #include <cmath>
 #include <filesystem>
 
 #include "dem/membrane/membrane.hpp"
 #include "dem/scene/toml_reader.hpp"
+#include "dem/state_io.hpp"
 
 namespace dem::scene {
 
@@ -81,17 +84,27 @@ void prepare_output_dir(const std::string& dir, bool overwrite) {
                        ": output folder exists and is not empty; choose another --out "
                        "or pass --overwrite");
     if (overwrite)
-      for (const char* f : {"timeseries.csv", "dump.bin", "summary.json", "membrane.csv",
-                            "macro.csv", "membrane_cells.csv", "stress_strain.png"})
-        fs::remove(fs::path(dir) / f, ec);
+      for (const std::string& f : Outputs::file_names()) fs::remove(fs::path(dir) / f, ec);
   }
   fs::create_directories(dir, ec);
   if (ec) throw InputError(dir + ": cannot create output folder: " + ec.message());
 }
 
-Outputs::Outputs(const Scene& scene, std::string dir)
+const std::vector<std::string>& Outputs::file_names() {
+  static const std::vector<std::string> names = {
+      "timeseries.csv", "dump.bin",           "summary.json",      "membrane.csv",
+      "macro.csv",      "membrane_cells.csv", "stress_strain.png", "checkpoint.bin"};
+  return names;
+}
+
+std::string Outputs::path(const char* name) const {
+  return (fs::path(dir_) / name).string();
+}
+
+Outputs::Outputs(const Scene& scene, std::string dir, bool resume)
     : cfg_(scene.output), dir_(std::move(dir)), membrane_(scene.membrane) {
   const Simulation& sim = scene.sim;
+  if (resume) return;  // load_state() reopens the files
   if (cfg_.timeseries_interval > 0) {
     const std::string path = (fs::path(dir_) / "timeseries.csv").string();
     ts_ = std::fopen(path.c_str(), "w");
@@ -188,6 +201,76 @@ void Outputs::write_membrane_log() {
                  membrane_->params().pressure);
   }
   std::fflush(log_);
+}
+
+namespace {
+
+long flushed_length(std::FILE* f) {
+  if (!f) return 0;
+  std::fflush(f);
+  return std::ftell(f);
+}
+
+void sync_file(std::FILE* f) {
+  if (f && std::fflush(f) == 0) ::fsync(::fileno(f));
+}
+
+// Cuts a file back to `length` bytes and opens it to append; 0: not written yet.
+std::FILE* reopen_cut(const std::string& path, long length) {
+  if (length == 0) return nullptr;
+  std::error_code ec;
+  const auto size = fs::file_size(path, ec);
+  if (ec)
+    throw InputError(path + ": missing; the checkpoint needs its first " + std::to_string(length) +
+                     " bytes");
+  if (size < std::uintmax_t(length))
+    throw InputError(path + ": has " + std::to_string(size) + " bytes, the checkpoint needs " +
+                     std::to_string(length) + "; it is not the file the checkpoint saw");
+  fs::resize_file(path, std::uintmax_t(length), ec);
+  if (ec) throw InputError(path + ": cannot cut back to the checkpoint: " + ec.message());
+  std::FILE* f = std::fopen(path.c_str(), "a");
+  if (!f) throw InputError(path + ": cannot open to append");
+  return f;
+}
+
+}  // namespace
+
+void Outputs::sync() {
+  sync_file(ts_);
+  sync_file(log_);
+  sync_file(macro_);
+  // dump frames are fsynced as they are written
+}
+
+void Outputs::save_state(cereal::BinaryOutputArchive& ar) const {
+  const std::uint64_t dump_bytes = dump_ ? dump_->bytes_written() : 0;
+  const std::uint64_t dump_frames = dump_ ? dump_->frames_written() : 0;
+  ar(flushed_length(ts_), flushed_length(log_), flushed_length(macro_), dump_bytes, dump_frames);
+  ar(logged_, last_frame_step_);
+}
+
+void Outputs::load_state(cereal::BinaryInputArchive& ar) {
+  close();
+  long ts = 0, log = 0, macro = 0;
+  std::uint64_t dump_bytes = 0, dump_frames = 0;
+  ar(ts, log, macro, dump_bytes, dump_frames);
+  ar(logged_, last_frame_step_);
+  ts_ = reopen_cut(path("timeseries.csv"), ts);
+  log_ = reopen_cut(path("membrane.csv"), log);
+  macro_ = reopen_cut(path("macro.csv"), macro);
+  if ((cfg_.timeseries_interval > 0) != (ts_ != nullptr))
+    throw InputError(path("timeseries.csv") +
+                     ": the scene and the checkpoint disagree on the time series");
+  if ((cfg_.dump_interval > 0) != (dump_bytes > 0))
+    throw InputError(path("dump.bin") + ": the scene and the checkpoint disagree on dumps");
+  if (dump_bytes > 0) {
+    dump_ = std::make_unique<dump::Writer>();
+    try {
+      dump_->open_append(path("dump.bin"), dump_bytes, dump_frames);
+    } catch (const std::runtime_error& e) {
+      throw InputError(e.what());
+    }
+  }
 }
 
 void Outputs::close() {

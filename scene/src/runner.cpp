@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "dem/scene/checkpoint.hpp"
 #include "dem/scene/outputs.hpp"
 #include "dem/scene/toml_reader.hpp"
 #include "dem/scene/triaxial.hpp"
@@ -31,8 +32,9 @@ std::string format_duration(double s) {
 
 class Progress {
  public:
-  Progress(std::FILE* out, std::uint64_t total, double interval, bool quiet)
-      : out_(out), total_(total), interval_(interval), quiet_(quiet) {
+  Progress(std::FILE* out, std::uint64_t first, std::uint64_t total, double interval, bool quiet)
+      : out_(out), total_(total), interval_(interval), quiet_(quiet), first_(first) {
+    stage_steps_ = first;
     tty_ = out && isatty(fileno(out));
     if (tty_) interval_ = 0.5;
     start_ = last_ = stage_start_ = clock::now();
@@ -44,8 +46,9 @@ class Progress {
     last_ = now;
     const double el = std::chrono::duration<double>(now - start_).count();
     const double frac = total_ ? double(done) / double(total_) : 1.0;
-    const double eta = done ? el * (double(total_ - done) / double(done)) : NAN;
-    const double rate = el > 0 ? double(done) * double(n) / el : 0.0;
+    const double run = double(done - first_);  // steps of this run (after a restart)
+    const double eta = done > first_ ? el * (double(total_ - done) / run) : NAN;
+    const double rate = el > 0 ? run * double(n) / el : 0.0;
     std::fprintf(out_, "%sstep %llu/%llu (%5.1f%%)  elapsed %s  ETA %s  %.3g particle-steps/s%s",
                  tty_ ? "\r" : "", (unsigned long long)done, (unsigned long long)total_,
                  100.0 * frac, format_duration(el).c_str(), format_duration(eta).c_str(), rate,
@@ -83,7 +86,7 @@ class Progress {
   double interval_;
   bool quiet_, tty_ = false;
   clock::time_point start_, last_, stage_start_;
-  std::uint64_t stage_steps_ = 0;
+  std::uint64_t first_ = 0, stage_steps_ = 0;
 };
 
 volatile sig_atomic_t g_stop = 0;
@@ -114,6 +117,20 @@ void install_stop_handlers() {
   sigemptyset(&sa.sa_mask);
   sigaction(SIGINT, &sa, nullptr);
   sigaction(SIGTERM, &sa, nullptr);
+}
+
+void prepare_restart_dir(const std::string& checkpoint, const std::string& dir, bool overwrite) {
+  const fs::path src = fs::absolute(checkpoint).parent_path();
+  std::error_code ec;
+  if (fs::exists(dir, ec) && fs::equivalent(src, dir, ec)) return;  // continue in place
+  prepare_output_dir(dir, overwrite);
+  for (const std::string& name : Outputs::file_names()) {
+    if (name == "summary.json" || name == "checkpoint.bin" || name == "stress_strain.png") continue;
+    const fs::path from = src / name;
+    if (!fs::exists(from, ec)) continue;
+    fs::copy_file(from, fs::path(dir) / name, fs::copy_options::overwrite_existing, ec);
+    if (ec) throw InputError(from.string() + ": cannot copy to " + dir + ": " + ec.message());
+  }
 }
 
 void write_summary(const std::string& path, const Scene& scene, const RunResult& r, int threads) {
@@ -163,12 +180,37 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
   const int threads = omp_get_max_threads();
   std::FILE* log = opt.quiet ? nullptr : opt.log;
 
+  // A checkpoint is read and verified whole before the output folder is touched.
+  std::unique_ptr<Checkpoint> ckpt;
+  if (!opt.restart.empty()) {
+    if (opt.out_dir.empty()) throw InputError("--restart needs --out (the folder to continue in)");
+    ckpt = std::make_unique<Checkpoint>(opt.restart);
+    if (ckpt->header().scene_name != scene.name)
+      throw InputError(opt.restart + ": checkpoint of scene '" + ckpt->header().scene_name +
+                       "', not of '" + scene.name + "'");
+  }
   std::unique_ptr<Outputs> out;
   if (!opt.out_dir.empty()) {
-    prepare_output_dir(opt.out_dir, opt.overwrite);
-    out = std::make_unique<Outputs>(scene, opt.out_dir);
+    if (ckpt)
+      prepare_restart_dir(opt.restart, opt.out_dir, opt.overwrite);
+    else
+      prepare_output_dir(opt.out_dir, opt.overwrite);
+    out = std::make_unique<Outputs>(scene, opt.out_dir, bool(ckpt));
   }
   sim.initialise();
+  StabilityGuard guard(sim, scene.stability);
+  if (ckpt) {
+    ckpt->apply(scene, *out, guard);
+    if (log) {
+      std::fprintf(log, "continuing from %s at step %llu (t = %.6g s)\n", opt.restart.c_str(),
+                   (unsigned long long)sim.counters().step, sim.counters().time);
+      if (ckpt->header().scene_crc != file_crc(scene.file))
+        std::fprintf(log,
+                     "warning: %s has changed since the checkpoint was written; the run "
+                     "continues with its new settings\n",
+                     scene.file.c_str());
+    }
+  }
   if (log) {
     const double tr = sim.rayleigh_time_step();
     double vmax = 0.0;
@@ -198,13 +240,26 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
       std::fprintf(log, "numerical damping: local %.3g, global %.3g 1/s\n",
                    sim.params.local_damping, sim.params.global_damping);
   }
-  if (out) out->maybe_write(sim);
+  const std::string ckpt_path = out ? (fs::path(opt.out_dir) / "checkpoint.bin").string() : "";
+  const std::uint64_t ckpt_every =
+      opt.checkpoint_interval ? opt.checkpoint_interval : scene.output.checkpoint_interval;
+  const double ckpt_seconds = scene.output.checkpoint_seconds;
+  auto last_ckpt = std::chrono::steady_clock::now();
+  auto checkpoint = [&] {
+    ScopedPhase sp(sim.timers(), Phase::Output);
+    write_checkpoint(ckpt_path, scene, *out, guard);
+    last_ckpt = std::chrono::steady_clock::now();
+  };
+  if (out && !ckpt) {
+    out->maybe_write(sim);
+    checkpoint();
+  }
   sim.timers().reset();
-  Progress progress(log, scene.steps, scene.output.progress_seconds, opt.quiet);
+  std::uint64_t steps_done = sim.counters().step;  // > 0 when continuing from a checkpoint
+  Progress progress(log, steps_done, scene.steps, scene.output.progress_seconds, opt.quiet);
   const auto t0 = std::chrono::steady_clock::now();
-  StabilityGuard guard(sim, scene.stability);
+  const std::uint64_t first_step = steps_done;
   const std::uint64_t check = scene.stability.check_interval;
-  std::uint64_t steps_done = 0;
   try {
     if (check > 0) guard.check(sim);  // a bad start (deep overlaps, NaN) stops at once
     Triaxial* tx = scene.triaxial.get();
@@ -243,6 +298,12 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
       } else {
         progress.update(steps_done + 1, sim.particles().size());
       }
+      if (out &&
+          ((ckpt_every > 0 && (steps_done + 1) % ckpt_every == 0) ||
+           (ckpt_seconds > 0 &&
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - last_ckpt).count() >=
+                ckpt_seconds)))
+        checkpoint();
     }
   } catch (const StabilityError&) {
     // Keep what was written: close the outputs whole, then report.
@@ -259,13 +320,13 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
                  g_stop == SIGINT ? "SIGINT" : "SIGTERM", (unsigned long long)sim.counters().step);
   r.wall_seconds = wall;
   r.particle_steps_per_second =
-      wall > 0 ? double(steps_done) * double(sim.particles().size()) / wall : 0.0;
+      wall > 0 ? double(steps_done - first_step) * double(sim.particles().size()) / wall : 0.0;
   r.contacts_per_particle = contacts_per_particle(sim);
   r.mean_stress_pa = mean_stress(sim);
   if (log) {
     std::fprintf(log,
                  "done: %llu steps in %.3f s, %.4g particle-steps/s, %llu neighbour rebuilds\n",
-                 (unsigned long long)steps_done, wall, r.particle_steps_per_second,
+                 (unsigned long long)(steps_done - first_step), wall, r.particle_steps_per_second,
                  (unsigned long long)sim.counters().rebuilds);
     std::fprintf(log, "timing breakdown:\n");
     double accounted = 0;
@@ -282,6 +343,7 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
                  r.mean_stress_pa);
   }
   if (out) {
+    checkpoint();  // before the final frame, which a continuation would not have written
     out->write_final(sim);
     out->close();
     write_summary((fs::path(opt.out_dir) / "summary.json").string(), scene, r, threads);

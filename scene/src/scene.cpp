@@ -441,6 +441,11 @@ std::unique_ptr<Scene> load_scene(const std::string& path) {
     sc->output.dump_interval = std::uint64_t(di);
     sc->output.progress_seconds = o.number_or("progress_seconds", 5.0);
     o.require(sc->output.progress_seconds > 0.0, "progress_seconds", "must be positive");
+    const std::int64_t ci = o.integer_or("checkpoint_interval", 0);
+    o.require(ci >= 0, "checkpoint_interval", "must be >= 0");
+    sc->output.checkpoint_interval = std::uint64_t(ci);
+    sc->output.checkpoint_seconds = o.number_or("checkpoint_seconds", 300.0);
+    o.require(sc->output.checkpoint_seconds >= 0.0, "checkpoint_seconds", "must be >= 0");
     o.finish();
   }
   top.finish();

@@ -5,6 +5,8 @@
 #include <numbers>
 #include <stdexcept>
 
+#include "dem/state_io.hpp"
+
 namespace dem::scene {
 
 namespace {
@@ -236,5 +238,21 @@ void Triaxial::write_summary(std::FILE* f) const {
   std::fprintf(f, "  \"final_axial_strain\": %.6f,\n", strain_);
   std::fprintf(f, "  \"platen_force_imbalance_max\": %.6f,\n", balance_);
 }
+
+template <class A>
+void serialize(A& ar, SpecimenState& s) {
+  ar(s.height, s.area, s.envelope_area, s.volume, s.solid_volume, s.void_ratio, s.coordination);
+  ar(s.top_force, s.bottom_force, s.radial_stress, s.mean_stress);
+}
+
+template <class A>
+void Triaxial::state(A& ar) {
+  ar(stage_, stage_start_, consolidation_steps_, steady_, worst_error_, s0_, n0_, h0_, rate_);
+  ar(inertial_, strain_, area_known_, peak_, peak_strain_, peak_area_, peak_area_strain_);
+  ar(balance_, sum_top_, sum_bottom_, summed_, log_, next_dump_, dump_request_);
+  part_state(ar, *servo_top_);
+  if (servo_bottom_) part_state(ar, *servo_bottom_);
+}
+DEM_STATE_FUNCTIONS(Triaxial)
 
 }  // namespace dem::scene

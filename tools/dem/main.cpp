@@ -14,14 +14,8 @@
 
 namespace {
 
-int cmd_run(const std::string& scene_file, const std::string& out, int threads, bool overwrite,
-            bool quiet) {
+int cmd_run(const std::string& scene_file, dem::scene::RunOptions opt) {
   auto scene = dem::scene::load_scene(scene_file);
-  dem::scene::RunOptions opt;
-  opt.out_dir = out;
-  opt.threads = threads;
-  opt.overwrite = overwrite;
-  opt.quiet = quiet;
   dem::scene::install_stop_handlers();
   const dem::scene::RunResult r = dem::scene::run_scene(*scene, opt);
   return r.stop_signal ? 128 + r.stop_signal : 0;
@@ -45,9 +39,19 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   run->add_flag("--overwrite", overwrite, "Allow an existing non-empty output folder");
   run->add_flag("--quiet", quiet, "No progress or timing breakdown");
+  dem::scene::RunOptions run_opt;
+  run->add_option("--restart", run_opt.restart,
+                  "Continue from a checkpoint (RUN_DIR/checkpoint.bin); --out names the folder: "
+                  "the checkpoint's own to continue in place, or a new one")
+      ->check(CLI::ExistingFile);
+  run->add_option("--checkpoint-every", run_opt.checkpoint_interval,
+                  "Write checkpoint.bin every N steps (default: the scene's [output] "
+                  "checkpoint_interval; always at the start, on SIGINT/SIGTERM and at the end)")
+      ->check(CLI::PositiveNumber);
 
-  auto* info = app.add_subcommand("info", "Summarise a dump: frames, counts, time range");
-  info->add_option("DUMP", dump_path, "Dump file")->required();
+  auto* info =
+      app.add_subcommand("info", "Summarise a dump (frames, counts, time range) or a checkpoint");
+  info->add_option("FILE", dump_path, "Dump or checkpoint file")->required();
 
   auto* vtk = app.add_subcommand("export-vtk", "Write ParaView .vtp files of a dump");
   vtk->add_option("DUMP", dump_path, "Dump file")->required();
@@ -79,11 +83,19 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   try {
-    if (*run) return cmd_run(scene_file, out_dir, threads, overwrite, quiet);
+    if (*run) {
+      run_opt.out_dir = out_dir;
+      run_opt.threads = threads;
+      run_opt.overwrite = overwrite;
+      run_opt.quiet = quiet;
+      return cmd_run(scene_file, run_opt);
+    }
     if (action) return action();
     if (*macro) return dem::cli::cmd_analyze_macro(runs, out_file, paper);
     if (*gen) return dem::cli::cmd_generate(spec_file, out_file, threads, overwrite);
-    if (*info) return dem::cli::cmd_info(dump_path);
+    if (*info)
+      return dem::cli::is_checkpoint(dump_path) ? dem::cli::cmd_checkpoint_info(dump_path)
+                                                : dem::cli::cmd_info(dump_path);
     if (*vtk) return dem::cli::cmd_export_vtk(dump_path, out_dir, overwrite);
   } catch (const dem::StabilityError& e) {
     std::fprintf(stderr, "dem: stopped: %s\n", e.what());

@@ -143,9 +143,15 @@ class Writer {
   /// Throws std::invalid_argument if f's arrays disagree in length (nothing written),
   /// std::runtime_error naming the file if the write fails.
   void write(const Frame& f);
+  /// Continues a dump from a checkpoint: checks the file header, cuts the file to `bytes`
+  /// (its length when the checkpoint was written, `frames` frames) and appends from there.
+  /// Throws std::runtime_error naming the file if it is not a dump or is shorter than that.
+  void open_append(const std::string& path, std::uint64_t bytes, std::uint64_t frames);
   void close();
   bool is_open() const { return file_ != nullptr; }
   std::uint64_t frames_written() const { return frames_; }
+  /// Length of the file so far: the header and every frame written.
+  std::uint64_t bytes_written() const { return bytes_; }
   /// fsync after every frame (default on) so a frame survives a power cut, not only a
   /// crash of the process; turn off for scratch output written often.
   void set_fsync(bool on) { fsync_ = on; }
@@ -153,7 +159,7 @@ class Writer {
  private:
   std::FILE* file_ = nullptr;
   std::string path_;
-  std::uint64_t frames_ = 0;
+  std::uint64_t frames_ = 0, bytes_ = 0;
   bool fsync_ = true;
   std::vector<unsigned char> buf_;  // the frame being built, kept to reuse its capacity
 };

@@ -21,22 +21,36 @@
 #include "dem/vec3.hpp"
 #include "dem/wall.hpp"
 
+namespace cereal {
+class BinaryOutputArchive;
+class BinaryInputArchive;
+}  // namespace cereal
+
 namespace dem {
 
 class Simulation;
 
-/// A part of a scene that adds forces every step after the walls (the membrane, ...).
-class ForceContributor {
+/// Checkpoint state of a scene part (state_io.hpp). A part whose behaviour depends on
+/// anything it changes while running must override both, or a restart is not exact.
+class Stateful {
  public:
-  virtual ~ForceContributor() = default;
+  virtual ~Stateful() = default;
+  /// A short name, checked on restart: the checkpoint's parts must match the scene's.
+  virtual const char* state_name() const { return "stateless"; }
+  virtual void save_state(cereal::BinaryOutputArchive&) const {}
+  virtual void load_state(cereal::BinaryInputArchive&) {}
+};
+
+/// A part of a scene that adds forces every step after the walls (the membrane, ...).
+class ForceContributor : public Stateful {
+ public:
   virtual void add_forces(Simulation& sim) = 0;
   virtual Phase phase() const { return Phase::Membrane; }
 };
 
 /// A part of a scene that acts after each step (platen controllers, servos).
-class StepHook {
+class StepHook : public Stateful {
  public:
-  virtual ~StepHook() = default;
   virtual void after_step(Simulation& sim) = 0;
 };
 
@@ -117,6 +131,16 @@ class Simulation {
   /// Overrides the kernel chosen from the scene (for tests and benchmarks).
   void force_features(const KernelFeatures& f);
 
+  // ---- checkpoints (state_io.hpp, docs/reliability.md) ---------------------------------
+  /// Writes everything the next steps depend on: the particle store with its ghosts, the
+  /// pair and wall-contact lists in their order (with springs and last forces), the walls,
+  /// the counters, the parameters that controllers change, then each force contributor
+  /// and step hook in order. Materials and kernel choice come from the scene.
+  void save_state(cereal::BinaryOutputArchive& ar) const;
+  /// Reads what save_state wrote over an initialised simulation of the same scene; throws
+  /// std::runtime_error naming what does not match (particle count, walls, parts).
+  void load_state(cereal::BinaryInputArchive& ar);
+
   // ---- measurements (not in the hot path) ---------------------------------------------
   double kinetic_energy_translational() const;
   double kinetic_energy_rotational() const;
@@ -159,6 +183,8 @@ class Simulation {
   double largest_displacement2() const;
   int team_size() const;
   bool need_rebuild(double max_disp2) const;
+  template <class A>
+  void core_state(A& ar);
 
   ParticleStore p_;
   PairList pairs_;

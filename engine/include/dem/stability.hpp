@@ -27,6 +27,11 @@ class StabilityGuard {
   /// Throws StabilityError when a check fails.
   void check(const Simulation& sim);
   const StabilityLimits& limits() const { return lim_; }
+  /// Checkpoint state (state_io.hpp): the domain box and the energy budget.
+  template <class A>
+  void state(A& ar) {
+    ar(lo_, hi_, energy_budget_, has_source_);
+  }
 
  private:
   StabilityLimits lim_;

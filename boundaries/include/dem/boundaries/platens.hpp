@@ -30,11 +30,16 @@ class ServoPlaten : public StepHook {
   void set_area(double area) { area_ = area; }
   void set_stress(double stress) { stress_ = stress; }
   double stress() const { return stress_; }
+  const char* state_name() const override { return "servo"; }
+  void save_state(cereal::BinaryOutputArchive& ar) const override;
+  void load_state(cereal::BinaryInputArchive& ar) override;
 
  private:
   std::size_t wall_;
   double stress_, area_, gain_, max_velocity_;
   double velocity_ = 0.0;  // along the normal, towards the specimen
+  template <class A>
+  void state(A& ar);
 };
 
 /// The two rigid radial walls that bound a wedge of angle 2 pi / sectors (the paper's

@@ -63,6 +63,9 @@ class Membrane : public ForceContributor {
 
   void add_forces(Simulation& sim) override;
   Phase phase() const override { return Phase::Membrane; }
+  const char* state_name() const override { return "membrane"; }
+  void save_state(cereal::BinaryOutputArchive& ar) const override;
+  void load_state(cereal::BinaryInputArchive& ar) override;
 
   /// Recomputes the membrane set and areas now.
   void update(Simulation& sim, const std::string& trigger);
@@ -99,6 +102,8 @@ class Membrane : public ForceContributor {
 
  private:
   void remap_after_rebuild(const Simulation& sim);
+  template <class A>
+  void state(A& ar);
   MembraneParams p_;
   std::vector<std::int32_t> members_;  // current indices of the membrane spheres
   std::vector<double> area_;           // their cell areas

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "dem/dump.hpp"
 #include "dem/scene/scene.hpp"
@@ -24,7 +25,9 @@ void prepare_output_dir(const std::string& dir, bool overwrite);
 
 class Outputs {
  public:
-  Outputs(const Scene& scene, std::string dir);
+  /// Creates the files of a new run; with `resume`, creates nothing: load_state() reopens
+  /// the files of a run being continued from a checkpoint.
+  Outputs(const Scene& scene, std::string dir, bool resume = false);
   ~Outputs();
   /// Writes what is due at the simulation's current step (and step 0 at the start).
   void maybe_write(const Simulation& sim);
@@ -36,6 +39,17 @@ class Outputs {
   void write_final(const Simulation& sim);
   void close();
   const std::string& dir() const { return dir_; }
+  /// Flushes every open file and fsyncs it, so that the lengths a checkpoint records are
+  /// on disk before the checkpoint is.
+  void sync();
+  /// Checkpoint state: the length of every file written so far and the bookkeeping of what
+  /// is due. Loading cuts each file back to its length (anything written after the
+  /// checkpoint, such as a torn last frame or the final frame of a stopped run, goes) and
+  /// reopens it to append; throws InputError naming a file that is missing or too short.
+  void save_state(cereal::BinaryOutputArchive& ar) const;
+  void load_state(cereal::BinaryInputArchive& ar);
+  /// The files a run folder may hold (for --overwrite and for continuing in a new folder).
+  static const std::vector<std::string>& file_names();
 
  private:
   const OutputConfig cfg_;
@@ -49,6 +63,7 @@ class Outputs {
   std::unique_ptr<dump::Writer> dump_;
   dump::Frame frame_;
   std::uint64_t last_frame_step_ = ~std::uint64_t(0);
+  std::string path(const char* name) const;
 };
 
 }  // namespace dem::scene

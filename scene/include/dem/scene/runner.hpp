@@ -12,7 +12,9 @@ struct RunOptions {
   std::string out_dir;  // empty: no files at all (benchmarks)
   int threads = 0;      // 0: OpenMP's default
   bool overwrite = false;
-  bool quiet = false;  // no progress and no breakdown on the terminal
+  bool quiet = false;                     // no progress and no breakdown on the terminal
+  std::string restart;                    // a checkpoint to continue from (needs out_dir)
+  std::uint64_t checkpoint_interval = 0;  // steps; 0: the scene's [output] setting
   std::FILE* log = stdout;
 };
 
@@ -27,6 +29,10 @@ struct RunResult {
 /// Makes SIGINT and SIGTERM stop a run after the step in progress, with every output closed
 /// whole and summary.json written (marked "interrupted"); a second signal kills at once.
 void install_stop_handlers();
+
+/// The output folder of a run continued from `checkpoint`: its own folder (continued in
+/// place), or a new folder that receives copies of the checkpointed run's files.
+void prepare_restart_dir(const std::string& checkpoint, const std::string& dir, bool overwrite);
 
 RunResult run_scene(Scene& scene, const RunOptions& opt);
 

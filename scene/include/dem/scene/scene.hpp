@@ -20,6 +20,11 @@ struct OutputConfig {
   std::uint64_t timeseries_interval = 0;  // steps between time-series rows; 0: none
   std::uint64_t dump_interval = 0;        // steps between dump frames; 0: none
   double progress_seconds = 5.0;          // seconds between progress lines off a terminal
+  // checkpoint.bin (docs/reliability.md): at the start, every checkpoint_interval steps
+  // (0: none), every checkpoint_seconds of wall time (0: none), on SIGINT/SIGTERM and at
+  // the end. Writing one changes nothing in the run.
+  std::uint64_t checkpoint_interval = 0;
+  double checkpoint_seconds = 300.0;
 };
 
 struct Scene {

@@ -63,6 +63,9 @@ class Triaxial : public StepHook {
   Triaxial(const TriaxialParams& p, std::shared_ptr<membrane::Membrane> m);
 
   void after_step(Simulation& sim) override;
+  const char* state_name() const override { return "triaxial"; }
+  void save_state(cereal::BinaryOutputArchive& ar) const override;
+  void load_state(cereal::BinaryInputArchive& ar) override;
   Stage stage() const { return stage_; }
   bool done() const { return stage_ == Stage::Done; }
   /// Fraction of the current stage done (consolidation: of max_steps; shear: of the strain).
@@ -94,6 +97,8 @@ class Triaxial : public StepHook {
 
  private:
   void start_shear(Simulation& sim);
+  template <class A>
+  void state(A& ar);
   TriaxialParams p_;
   std::shared_ptr<membrane::Membrane> mem_;
   std::shared_ptr<boundaries::ServoPlaten> servo_top_, servo_bottom_;
