@@ -16,6 +16,8 @@ option(DEM_NATIVE "Tune for the build machine (-march=native)" ON)
 option(DEM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(DEM_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(DEM_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(DEM_FUZZ "Build the libFuzzer targets (clang; implies the sanitizers)" OFF)
+option(DEM_TSAN "Build with ThreadSanitizer (clang, with the Archer OpenMP tool: tools/tsan.sh)" OFF)
 
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -30,10 +32,18 @@ add_library(dem_options INTERFACE)
 target_compile_options(dem_options INTERFACE
   -Wall -Wextra -Wpedantic -ffp-contract=off -fno-math-errno
   $<$<BOOL:${DEM_NATIVE}>:-march=native>)
-if(DEM_SANITIZE)
+if(DEM_SANITIZE OR DEM_FUZZ)
   target_compile_options(dem_options INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=undefined
                          -fno-omit-frame-pointer -O1 -g)
   target_link_options(dem_options INTERFACE -fsanitize=address,undefined)
+endif()
+if(DEM_TSAN)
+  target_compile_options(dem_options INTERFACE -fsanitize=thread -fno-omit-frame-pointer -g)
+  target_link_options(dem_options INTERFACE -fsanitize=thread)
+endif()
+if(DEM_FUZZ)
+  # The libraries get the fuzzer's coverage instrumentation; fuzz/ links the driver.
+  target_compile_options(dem_options INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 
 add_subdirectory(dumpfile)
@@ -44,6 +54,9 @@ add_subdirectory(analysis)
 add_subdirectory(scene)
 add_subdirectory(specimen)
 add_subdirectory(tools)
+if(DEM_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 
 if(DEM_BUILD_TESTS)
   enable_testing()

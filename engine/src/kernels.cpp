@@ -77,7 +77,9 @@ void pair_loop(const ParticleStore& p, PairList& pl, double dt, const CoefTable&
 
   // Each thread takes the pairs of the spheres it owns in the per-sphere loops (the static
   // partition of omp for): the kinematics it reads were written by its own core.
-  const auto [k_begin, k_end] = own_pair_range(pl, p.n_real);
+  // (Plain variables, not a structured binding: clang cannot name those in an OpenMP loop.)
+  const auto own_range = own_pair_range(pl, p.n_real);
+  const std::ptrdiff_t k_begin = own_range.first, k_end = own_range.second;
 #pragma omp simd
   for (std::ptrdiff_t k = k_begin; k < k_end; ++k) {
     const std::int32_t i = pi[k], j = pj[k];
