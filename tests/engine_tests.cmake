@@ -12,3 +12,8 @@ dem_add_test(test_wedge SOURCES test_wedge.cpp LIBS dem_boundaries)
 dem_add_test(test_membrane SOURCES test_membrane.cpp LIBS dem_membrane dem_boundaries)
 dem_add_test(test_stability SOURCES test_stability.cpp LIBS dem_engine)
 dem_add_test(test_kernel_variants SOURCES test_kernel_variants.cpp LIBS dem_engine)
+# Long runs (10^5 to 10^6 steps): label "long", skipped by the sanitizer build (tools/test.sh).
+add_executable(test_long_run test_long_run.cpp)
+target_link_libraries(test_long_run PRIVATE dem_engine GTest::gtest_main dem_options)
+target_compile_definitions(test_long_run PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(test_long_run DISCOVERY_TIMEOUT 60 PROPERTIES LABELS long)

@@ -376,6 +376,7 @@ void Simulation::half_kick(bool barrier) {
   const std::ptrdiff_t nr = static_cast<std::ptrdiff_t>(p_.n_real);
   const double h = 0.5 * params.dt;
   const double gx = params.gravity.x(), gy = params.gravity.y(), gz = params.gravity.z();
+  const double g[3] = {gx, gy, gz};
   const double ld = params.local_damping, gd = params.global_damping;
   const bool damp = ld > 0.0 || gd > 0.0;
   auto kick = [&](std::ptrdiff_t q) {
@@ -383,14 +384,17 @@ void Simulation::half_kick(bool barrier) {
     double f[3] = {p_.fx[q], p_.fy[q], p_.fz[q]};
     double t[3] = {p_.tx[q], p_.ty[q], p_.tz[q]};
     if (damp) {
-      // Cundall's local damping opposes the velocity with a fraction of the force;
+      // Cundall's local damping opposes the velocity with a fraction of the unbalanced
+      // force, gravity included (with the contact force alone, a sphere resting under
+      // gravity would chatter at ld |f| dt / m: tests/test_long_run.cpp found it);
       // global damping is a drag proportional to mass and velocity.
       double* v[3] = {&p_.vx[q], &p_.vy[q], &p_.vz[q]};
       double* w[3] = {&p_.wx[q], &p_.wy[q], &p_.wz[q]};
       const double m = im > 0.0 ? 1.0 / im : 0.0;
       const double iner = ii > 0.0 ? 1.0 / ii : 0.0;
       for (int d = 0; d < 3; ++d) {
-        f[d] -= ld * std::abs(f[d]) * ((*v[d] > 0) - (*v[d] < 0)) + gd * m * *v[d];
+        const double net = f[d] + m * g[d];
+        f[d] -= ld * std::abs(net) * ((*v[d] > 0) - (*v[d] < 0)) + gd * m * *v[d];
         t[d] -= ld * std::abs(t[d]) * ((*w[d] > 0) - (*w[d] < 0)) + gd * iner * *w[d];
       }
     }

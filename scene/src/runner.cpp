@@ -250,10 +250,7 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
     write_checkpoint(ckpt_path, scene, *out, guard);
     last_ckpt = std::chrono::steady_clock::now();
   };
-  if (out && !ckpt) {
-    out->maybe_write(sim);
-    checkpoint();
-  }
+  if (out && !ckpt) out->maybe_write(sim);
   sim.timers().reset();
   std::uint64_t steps_done = sim.counters().step;  // > 0 when continuing from a checkpoint
   Progress progress(log, steps_done, scene.steps, scene.output.progress_seconds, opt.quiet);
@@ -262,6 +259,7 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
   const std::uint64_t check = scene.stability.check_interval;
   try {
     if (check > 0) guard.check(sim);  // a bad start (deep overlaps, NaN) stops at once
+    if (out && !ckpt) checkpoint();   // so that a run killed from here on can continue
     Triaxial* tx = scene.triaxial.get();
     auto more = [&](std::uint64_t s) {
       if (tx) return !tx->done() && (scene.steps == 0 || s < scene.steps);

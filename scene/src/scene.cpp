@@ -1,6 +1,7 @@
 #include "dem/scene/scene.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <limits>
 
@@ -16,6 +17,12 @@ namespace dem::scene {
 namespace fs = std::filesystem;
 
 namespace {
+
+std::string fmt_number(double x) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.4g", x);
+  return buf;
+}
 
 void read_materials(const TableReader& top, Simulation& sim) {
   const auto mats = top.tables("material");
@@ -179,6 +186,28 @@ void read_walls(const TableReader& top, Simulation& sim) {
     }
     t.finish();
     w.normalise();
+    const std::string where = t.has("touch") ? "touch" : "point";
+    // Walls that enclose nothing: two opposite unbounded planes facing away from each other.
+    for (const auto& o : sim.walls) {
+      if (w.bounded() || o.bounded() || w.normal.dot(o.normal) > -1.0 + 1e-9) continue;
+      const double gap = (w.point - o.point).dot(o.normal);
+      t.require(gap > 0.0, where,
+                "walls '" + o.name + "' and '" + w.name + "' face away from each other (gap " +
+                    fmt_number(gap) + " m): they enclose nothing");
+    }
+    // Out of the domain: a sphere centre on the back side of the wall.
+    const ParticleStore& p = sim.particles();
+    for (std::size_t q = 0; q < p.size(); ++q) {
+      const Vec3 rel = Vec3(p.x[q], p.y[q], p.z[q]) - w.point;
+      const double d = rel.dot(w.normal);
+      if (d >= 0.0) continue;
+      const double u = rel.dot(w.u_axis), v = rel.dot(w.v_axis);
+      if (u < w.u_min || u > w.u_max || v < w.v_min || v > w.v_max) continue;
+      t.fail(where, "sphere " + std::to_string(p.id[q]) + " (particle " + std::to_string(q + 1) +
+                        " of the [particles]) has its centre " + fmt_number(-d) +
+                        " m behind wall '" + w.name +
+                        "': the particles must lie on the side its normal points to");
+    }
     sim.walls.push_back(w);
   }
 }

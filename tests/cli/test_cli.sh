@@ -61,6 +61,11 @@ check "SIGTERM exit code 143 (got $rc)" test $rc -eq 143
 check "SIGTERM summary marked" grep -q '"interrupted": "SIGTERM"' "$tmp/long/summary.json"
 check "SIGTERM dump readable" "$dem" info "$tmp/long/dump.bin"
 
+# Overlapping spheres at the start: the run stops at step 0 with the pair named, exit 3.
+"$dem" run "$src/tests/data/scenes/overlapping.toml" --out "$tmp/overlap" --quiet 2>"$tmp/err"; rc=$?
+check "overlapping start exit code 3 (got $rc)" test $rc -eq 3
+check "overlapping start message" grep -q "step 0 (t = 0 s): spheres 0 and 1 overlap by 0.8 of the smaller radius" "$tmp/err"
+
 # info and export-vtk on the dump.
 check "info" "$dem" info "$tmp/t2/dump.bin"
 check "export-vtk" "$dem" export-vtk "$tmp/t2/dump.bin" --out "$tmp/vtk"
@@ -94,6 +99,18 @@ check "analyze strain" "$dem" analyze strain "$tmp/t2/dump.bin" --from first --t
 check "strain csv" test -n "$(ls "$tmp"/st/*.csv 2>/dev/null)"
 "$dem" analyze strain "$tmp/t2/dump.bin" --from 123456789 --to last --out "$tmp/st2" 2>"$tmp/err"; rc=$?
 check "strain missing frame exit 2 (got $rc)" test $rc -eq 2
+
+# The analysis tool on bad dumps: a torn tail is analysed up to it with a warning; another
+# format version is refused with its number.
+head -c -100 "$tmp/t2/dump.bin" > "$tmp/torn.bin"
+"$dem" analyze coordination "$tmp/torn.bin" --out "$tmp/an_torn" --no-plot --quiet 2>"$tmp/err"; rc=$?
+check "analyze torn dump exit 0 (got $rc)" test $rc -eq 0
+check "analyze torn dump warns" grep -q "is torn" "$tmp/err"
+cp "$tmp/t2/dump.bin" "$tmp/v9.bin"
+printf '\x09' | dd of="$tmp/v9.bin" bs=1 seek=8 conv=notrunc status=none
+"$dem" analyze stress "$tmp/v9.bin" --out "$tmp/an_v9" --no-plot --quiet 2>"$tmp/err"; rc=$?
+check "analyze wrong version exit non-zero (got $rc)" test $rc -ne 0
+check "analyze wrong version message" grep -q "dump format version 9, this reader reads version 1" "$tmp/err"
 
 echo "$pass passed, $fail failed"
 [ $fail -eq 0 ]
