@@ -51,7 +51,34 @@ std::string part_names(const Parts& parts) {
   return s;
 }
 
+// Adds the bytes of every array that `state` would visit (a sizing archive).
+struct ByteCounter {
+  std::size_t bytes = 0;
+  template <class T, class Alloc>
+  void add(const std::vector<T, Alloc>& v) {
+    bytes += v.capacity() * sizeof(T);
+  }
+  template <class... T>
+  void operator()(const T&... v) {
+    (add_any(v), ...);
+  }
+  template <class T>
+  void add_any(const T& v) {
+    if constexpr (requires { v.capacity(); }) add(v);
+  }
+};
+
 }  // namespace
+
+std::size_t Simulation::memory_bytes() const {
+  ByteCounter c;
+  auto& self = const_cast<Simulation&>(*this);  // the state functions only read here
+  particle_state(c, self.p_);
+  pair_state(c, self.pairs_);
+  wall_contact_state(c, self.wall_contacts_);
+  c(ghost_begin_, ghost_list_);
+  return c.bytes;
+}
 
 template <class A>
 void Simulation::core_state(A& ar) {

@@ -2,6 +2,7 @@
 
 #include <omp.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -99,6 +100,12 @@ extern "C" void on_stop_signal(int sig) {
   g_stop = sig;
 }
 
+std::size_t peak_rss_bytes() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return std::size_t(u.ru_maxrss) * 1024;  // Linux reports kilobytes
+}
+
 std::string json_escape(const std::string& s) {
   std::string o;
   for (char c : s) {
@@ -151,6 +158,10 @@ void write_summary(const std::string& path, const Scene& scene, const RunResult&
   std::fprintf(f, "  \"neighbour_rebuilds\": %llu,\n", (unsigned long long)sim.counters().rebuilds);
   std::fprintf(f, "  \"contacts_per_particle\": %.6f,\n", r.contacts_per_particle);
   std::fprintf(f, "  \"mean_stress_pa\": %.6e,\n", r.mean_stress_pa);
+  const std::size_t mem = sim.memory_bytes(), n = std::max<std::size_t>(1, sim.particles().size());
+  std::fprintf(f, "  \"memory_bytes\": %zu,\n", mem);
+  std::fprintf(f, "  \"memory_bytes_per_particle\": %.1f,\n", double(mem) / double(n));
+  std::fprintf(f, "  \"peak_rss_bytes\": %zu,\n", peak_rss_bytes());
   if (scene.triaxial) scene.triaxial->write_summary(f);
   const KernelFeatures k = sim.features();
   std::fprintf(f, "  \"kernel\": {\"friction\": %s, \"rotation\": %s, \"damping\": %s},\n",
@@ -339,6 +350,12 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
                  wall > 0 ? 100.0 * (wall - accounted) / wall : 0.0);
     std::fprintf(log, "contacts per particle %.4f, mean stress %.5g Pa\n", r.contacts_per_particle,
                  r.mean_stress_pa);
+    std::fprintf(
+        log,
+        "memory: %.0f bytes per particle in the engine's arrays (particles, ghosts, "
+        "contacts, neighbour list); peak resident %.1f MB\n",
+        double(sim.memory_bytes()) / double(std::max<std::size_t>(1, sim.particles().size())),
+        double(peak_rss_bytes()) / 1e6);
   }
   if (out) {
     checkpoint();  // before the final frame, which a continuation would not have written

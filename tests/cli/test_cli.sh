@@ -66,6 +66,15 @@ check "SIGTERM dump readable" "$dem" info "$tmp/long/dump.bin"
 check "overlapping start exit code 3 (got $rc)" test $rc -eq 3
 check "overlapping start message" grep -q "step 0 (t = 0 s): spheres 0 and 1 overlap by 0.8 of the smaller radius" "$tmp/err"
 
+# A sphere fired at 1 km/s, a wall ramming down at 50 m/s: each stops the run, exit 3.
+"$dem" run "$src/tests/data/scenes/bullet.toml" --out "$tmp/bullet" --quiet 2>"$tmp/err"; rc=$?
+check "1 km/s sphere exit code 3 (got $rc)" test $rc -eq 3
+check "1 km/s sphere message names it" grep -q "sphere 16 left the domain" "$tmp/err"
+"$dem" run "$src/tests/data/scenes/ram.toml" --out "$tmp/ram" --quiet 2>"$tmp/err"; rc=$?
+check "ramming wall exit code 3 (got $rc)" test $rc -eq 3
+check "ramming wall message" grep -q "overlap by .* of the smaller radius" "$tmp/err"
+check "ramming wall: what was written is kept" test -s "$tmp/ram/checkpoint.bin"
+
 # info and export-vtk on the dump.
 check "info" "$dem" info "$tmp/t2/dump.bin"
 check "export-vtk" "$dem" export-vtk "$tmp/t2/dump.bin" --out "$tmp/vtk"

@@ -164,6 +164,10 @@ class Simulation {
   double wall_normal_stiffness(std::size_t wall) const;
   /// Volume that the walls enclose when six walls form an axis-aligned box; 0 otherwise.
   double wall_enclosed_volume() const;
+  /// Bytes held by the engine's per-particle and per-contact arrays (capacities): the
+  /// particle store with ghosts, the pair and wall-contact lists with their indexes, the
+  /// ghost lists. The performance issue's memory figure (bench/scaling_sizes.sh).
+  std::size_t memory_bytes() const;
   /// Pair index range of real particle p in the i-side CSR.
   std::size_t index_of_id(std::uint64_t id) const;  // linear search; tests and tools only
 
