@@ -265,12 +265,15 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
   sim.timers().reset();
   std::uint64_t steps_done = sim.counters().step;  // > 0 when continuing from a checkpoint
   Progress progress(log, steps_done, scene.steps, scene.output.progress_seconds, opt.quiet);
-  const auto t0 = std::chrono::steady_clock::now();
+  auto t0 = std::chrono::steady_clock::now();
   const std::uint64_t first_step = steps_done;
   const std::uint64_t check = scene.stability.check_interval;
   try {
     if (check > 0) guard.check(sim);  // a bad start (deep overlaps, NaN) stops at once
     if (out && !ckpt) checkpoint();   // so that a run killed from here on can continue
+    // The loop time (as the peers report it) starts here, after the start checkpoint.
+    sim.timers().reset();
+    t0 = std::chrono::steady_clock::now();
     Triaxial* tx = scene.triaxial.get();
     auto more = [&](std::uint64_t s) {
       if (tx) return !tx->done() && (scene.steps == 0 || s < scene.steps);
