@@ -1,17 +1,7 @@
 #!/usr/bin/env bash
 # End-to-end tests of the `dem` command: byte-identical dumps at 1, 2 and 4 threads,
 # summary.json keys, refusal to overwrite, and clear errors with non-zero exits.
-set -u
-dem=$1
-src=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-pass=0
-check() {  # check NAME COMMAND...
-  local name=$1; shift
-  if "$@"; then pass=$((pass + 1)); else echo "FAILED: $name"; fail=$((fail + 1)); fi
-}
+source "$(dirname "$0")/harness.sh" "$@"
 scene=$src/tests/data/scenes/small_box.toml
 
 for t in 1 2 4; do
@@ -121,5 +111,4 @@ printf '\x09' | dd of="$tmp/v9.bin" bs=1 seek=8 conv=notrunc status=none
 check "analyze wrong version exit non-zero (got $rc)" test $rc -ne 0
 check "analyze wrong version message" grep -q "dump format version 9, this reader reads version 1" "$tmp/err"
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+finish

@@ -8,17 +8,7 @@
 #   a torn tail is reported, each restart goes on from the last checkpoint and the run
 #   completes byte-identical;
 # - bad checkpoints and mismatched outputs are refused with a message and exit 2.
-set -u
-dem=$1
-src=$2
-tmp=$(mktemp -d)
-trap 'rm -rf "$tmp"' EXIT
-fail=0
-pass=0
-check() {  # check NAME COMMAND...
-  local name=$1; shift
-  if "$@"; then pass=$((pass + 1)); else echo "FAILED: $name"; fail=$((fail + 1)); fi
-}
+source "$(dirname "$0")/harness.sh" "$@"
 outputs="dump.bin macro.csv timeseries.csv membrane.csv membrane_cells.csv"
 same_outputs() {  # same_outputs DIR: every output equal to the uninterrupted run's
   local f
@@ -118,5 +108,4 @@ rc=$?
 check "other scene refused (exit $rc)" test $rc -eq 2
 check "other scene message" grep -q "checkpoint of scene 'restart-test'" "$tmp/err"
 
-echo "$pass passed, $fail failed"
-[ $fail -eq 0 ]
+finish
