@@ -3,6 +3,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <sstream>
 
 namespace dem::scene {
 
@@ -174,12 +176,75 @@ void TableReader::finish() const {
   if (!unknown.empty()) fail(*unknown.begin(), "unknown key (see docs/scene-format.md)");
 }
 
+namespace {
+
+// toml11 3.7 (Debian 12) reads past its buffer on a string that is not closed (found by
+// fuzz/fuzz_scene for '...' and '''...'''; its four string parsers share the rollback
+// that overruns); such input is refused here first.
+// Comments, basic strings and multi-line strings are skipped so that quotes inside them
+// do not count.
+void refuse_unclosed_literal_strings(const std::string& t, const std::string& path) {
+  const std::size_t n = t.size();
+  int line = 1;
+  bool ml_basic = false, ml_literal = false;
+  for (std::size_t i = 0; i < n;) {
+    const char c = t[i];
+    if (c == '\n') ++line;
+    if (ml_basic || ml_literal) {
+      if (t.compare(i, 3, ml_basic ? "\"\"\"" : "'''") == 0) {
+        ml_basic = ml_literal = false;
+        i += 3;
+      } else {
+        i += (ml_basic && c == '\\' && i + 1 < n && t[i + 1] != '\n') ? 2 : 1;
+      }
+      continue;
+    }
+    if (c == '#') {
+      while (i < n && t[i] != '\n') ++i;
+      continue;
+    }
+    if (t.compare(i, 3, "\"\"\"") == 0 || t.compare(i, 3, "'''") == 0) {
+      (c == '"' ? ml_basic : ml_literal) = true;
+      i += 3;
+      continue;
+    }
+    if (c == '"') {
+      ++i;
+      while (i < n && t[i] != '"' && t[i] != '\n')
+        i += (t[i] == '\\' && i + 1 < n && t[i + 1] != '\n') ? 2 : 1;
+      if (i >= n || t[i] != '"')
+        throw InputError(path + ":" + std::to_string(line) +
+                         ": TOML syntax error: a string (\"...\") is not closed on its line");
+      ++i;
+      continue;
+    }
+    if (c == '\'') {
+      std::size_t j = i + 1;
+      while (j < n && t[j] != '\'' && t[j] != '\n') ++j;
+      if (j >= n || t[j] != '\'')
+        throw InputError(path + ":" + std::to_string(line) +
+                         ": TOML syntax error: a literal string ('...') is not closed on its line");
+      i = j + 1;
+      continue;
+    }
+    ++i;
+  }
+  if (ml_basic || ml_literal)
+    throw InputError(path + ": TOML syntax error: a multi-line string (" +
+                     (ml_basic ? "\"\"\"" : "'''") + ") is not closed before the end of the file");
+}
+
+}  // namespace
+
 toml::value parse_toml_file(const std::string& path) {
   if (!std::filesystem::exists(path)) throw InputError(path + ": file not found");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open for reading");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  refuse_unclosed_literal_strings(text, path);
+  std::istringstream is(text);
   try {
-    return toml::parse(in, path);
+    return toml::parse(is, path);
   } catch (const toml::syntax_error& e) {
     throw InputError(path + ": TOML syntax error:\n" + e.what());
   } catch (const std::exception& e) {
