@@ -262,7 +262,6 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
     last_ckpt = std::chrono::steady_clock::now();
   };
   if (out && !ckpt) out->maybe_write(sim);
-  sim.timers().reset();
   std::uint64_t steps_done = sim.counters().step;  // > 0 when continuing from a checkpoint
   Progress progress(log, steps_done, scene.steps, scene.output.progress_seconds, opt.quiet);
   auto t0 = std::chrono::steady_clock::now();
