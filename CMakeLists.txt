@@ -21,7 +21,6 @@ option(DEM_TSAN "Build with ThreadSanitizer (clang, with the Archer OpenMP tool:
 
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(toml11 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(ZLIB REQUIRED)
 
@@ -46,6 +45,7 @@ if(DEM_FUZZ)
   target_compile_options(dem_options INTERFACE -fsanitize=fuzzer-no-link)
 endif()
 
+add_subdirectory(toml)
 add_subdirectory(dumpfile)
 add_subdirectory(engine)
 add_subdirectory(boundaries)

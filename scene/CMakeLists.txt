@@ -4,4 +4,4 @@ add_library(dem_scene src/toml_reader.cpp src/particle_file.cpp src/scene.cpp sr
   src/runner.cpp src/checkpoint.cpp
   src/specimen_state.cpp src/triaxial.cpp)
 target_include_directories(dem_scene PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(dem_scene PUBLIC dem_engine dem_boundaries dem_membrane dem_dumpfile toml11::toml11 dem_options)
+target_link_libraries(dem_scene PUBLIC dem_engine dem_boundaries dem_membrane dem_dumpfile dem_options PRIVATE dem_toml)

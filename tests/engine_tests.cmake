@@ -2,6 +2,7 @@ dem_add_test(test_contact_law SOURCES test_contact_law.cpp LIBS dem_engine)
 dem_add_test(test_impacts SOURCES test_impacts.cpp LIBS dem_engine)
 dem_add_test(test_neighbour SOURCES test_neighbour.cpp LIBS dem_engine)
 dem_add_test(test_determinism SOURCES test_determinism.cpp LIBS dem_engine)
+dem_add_test(test_toml SOURCES test_toml.cpp LIBS dem_toml)
 dem_add_test(test_scene SOURCES test_scene.cpp LIBS dem_scene)
 
 add_test(NAME cli_end_to_end COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh

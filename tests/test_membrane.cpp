@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <cstring>
+#include <map>
 #include <numbers>
 
 #include "dem/boundaries/periodic_wedge.hpp"
@@ -118,6 +119,54 @@ TEST(Membrane, UpdatePolicyFiresOnEachTriggerAndNotOtherwise) {
       }
     }
   }
+}
+
+// The displacement trigger against an independent oracle: the positions recorded at each
+// update (by id; through the periodic planes the nearest image counts). The membrane skips
+// its pass over all spheres while a bound says no sphere can have moved the limit, so this
+// checks the bound never hides a trigger and never fires one early.
+TEST(Membrane, DisplacementTriggerFiresExactlyWhenASphereHasMovedTheLimit) {
+  Confined c;
+  const double limit = 0.0002;
+  confined(c, 2e4, 1e9, limit, 1000);
+  const auto& p = c.sim.particles();
+  const boundaries::PeriodicWedge wedge(4);
+  std::map<std::uint64_t, Vec3> ref;
+  auto record = [&] {
+    ref.clear();
+    for (std::size_t q = 0; q < p.n_real; ++q) ref[p.id[q]] = Vec3(p.x[q], p.y[q], p.z[q]);
+  };
+  auto worst = [&] {
+    double w = 0.0;
+    for (std::size_t q = 0; q < p.n_real; ++q) {
+      const Vec3 x(p.x[q], p.y[q], p.z[q]), r = ref.at(p.id[q]);
+      double best = 1e300;
+      for (const Mat3& rot : wedge.images().rotation) best = std::min(best, (x - rot * r).norm());
+      w = std::max(w, best);
+    }
+    return w;
+  };
+  record();
+  std::size_t fired = 0, quiet = 0, rebuilds_between = 0;
+  const std::uint64_t rebuilds0 = c.sim.counters().rebuilds;
+  for (int s = 0; s < 4000; ++s) {
+    const std::size_t before = c.membrane->updates();
+    c.sim.step();
+    const double w = worst();
+    if (c.membrane->updates() > before) {
+      EXPECT_EQ(c.membrane->last_update().trigger, "displacement");
+      EXPECT_GT(w, limit * (1 - 1e-12)) << "step " << s << ": fired early";
+      ++fired;
+      record();
+    } else {
+      EXPECT_LE(w, limit * (1 + 1e-12)) << "step " << s << ": a trigger was missed";
+      ++quiet;
+    }
+  }
+  rebuilds_between = c.sim.counters().rebuilds - rebuilds0;
+  EXPECT_GT(fired, 10u);
+  EXPECT_GT(quiet, 1000u);
+  EXPECT_GT(rebuilds_between, 5u) << "the bound must also be tested across rebuilds";
 }
 
 TEST(Membrane, BitIdenticalAcrossThreadCounts) {

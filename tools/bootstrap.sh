@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
-packages=(g++ cmake ninja-build pkg-config libeigen3-dev libtoml11-dev libcli11-dev libcgal-dev
+packages=(g++ cmake ninja-build pkg-config libeigen3-dev libtomlplusplus-dev libcli11-dev libcgal-dev
           libfmt-dev libcereal-dev zlib1g-dev libgtest-dev libgmock-dev libbenchmark-dev python3-numpy
           python3-matplotlib clang libclang-rt-14-dev)
 missing=()

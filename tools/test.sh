@@ -15,5 +15,6 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 ctest --test-dir build-asan --outpu
   -LE long
 # ThreadSanitizer (with LLVM's Archer OpenMP tool) over the threaded kernels' tests.
 tools/tsan.sh
-# libFuzzer: the scene parser, the particle-file reader and the dump reader, a minute each.
-tools/fuzz.sh 60
+# libFuzzer: the scene parser, the particle-file reader and the dump reader (fixed seed and
+# input count, about a minute).
+tools/fuzz.sh --ci

@@ -7,4 +7,4 @@ add_library(dem_analysis STATIC
   src/csv.cpp)
 target_include_directories(dem_analysis PUBLIC include)
 target_link_libraries(dem_analysis PUBLIC dem_dumpfile Eigen3::Eigen OpenMP::OpenMP_CXX
-                                          dem_options PRIVATE toml11::toml11)
+                                          dem_options PRIVATE dem_toml)

@@ -198,18 +198,39 @@ void Membrane::update(Simulation& sim, const std::string& trigger) {
   ++updates_;
 }
 
+bool Membrane::displaced_beyond_limit(const Simulation& sim) {
+  const ParticleStore& p = sim.particles();
+  const double limit = p_.displacement_limit;
+  // |x - ref| <= |x - x0| + |x0 - ref|, x0 being the positions at the last neighbour
+  // rebuild: the engine tracks max |x - x0| every step, and max |x0 - ref| changes only at a
+  // rebuild or an update. The exact (serial) pass over all spheres is needed only when this
+  // bound reaches the limit; the answer is the same either way.
+  const std::pair<std::uint64_t, std::uint64_t> key{seen_rebuilds_, updates_};
+  if (offset_key_ != key) {
+    double m = 0.0;
+    for (std::size_t q = 0; q < p.n_real; ++q) {
+      const double dx = p.x0[q] - ref_x_[q], dy = p.y0[q] - ref_y_[q], dz = p.z0[q] - ref_z_[q];
+      m = std::max(m, dx * dx + dy * dy + dz * dz);
+    }
+    ref_offset_ = std::sqrt(m);
+    offset_key_ = key;
+  }
+  const double bound = sim.max_displacement_since_rebuild() + ref_offset_;
+  if (bound < limit * (1.0 - 1e-9)) return false;
+  double worst = 0.0;
+  for (std::size_t q = 0; q < p.n_real; ++q) {
+    const double dx = p.x[q] - ref_x_[q], dy = p.y[q] - ref_y_[q], dz = p.z[q] - ref_z_[q];
+    worst = std::max(worst, dx * dx + dy * dy + dz * dz);
+  }
+  return worst > limit * limit;
+}
+
 void Membrane::add_forces(Simulation& sim) {
   if (updates_ == 0) {
     update(sim, "start");
   } else {
     if (sim.counters().rebuilds != seen_rebuilds_) remap_after_rebuild(sim);
-    const ParticleStore& p = sim.particles();
-    double worst = 0.0;
-    for (std::size_t q = 0; q < p.n_real; ++q) {
-      const double dx = p.x[q] - ref_x_[q], dy = p.y[q] - ref_y_[q], dz = p.z[q] - ref_z_[q];
-      worst = std::max(worst, dx * dx + dy * dy + dz * dz);
-    }
-    if (worst > p_.displacement_limit * p_.displacement_limit) {
+    if (displaced_beyond_limit(sim)) {
       update(sim, "displacement");
     } else if (p_.check_interval > 0 && sim.counters().step % p_.check_interval == 0) {
       const double s = radial_stress(sim);

@@ -114,21 +114,7 @@ void read_particles(const TableReader& top, const fs::path& dir, Simulation& sim
       t.fail("file", e.what());
     }
   } else {
-    const toml::value& list = t.raw("list");
-    if (!list.is_array() || list.as_array().empty())
-      t.fail("list", "expected a non-empty array of [x, y, z, r] arrays");
-    for (const auto& e : list.as_array()) {
-      if (!e.is_array()) t.fail("list", "expected arrays of 4, 7 or 10 numbers");
-      std::vector<double> v;
-      for (const auto& n : e.as_array()) {
-        if (n.is_floating())
-          v.push_back(n.as_floating());
-        else if (n.is_integer())
-          v.push_back(double(n.as_integer()));
-        else
-          t.fail("list", "expected numbers");
-        if (!std::isfinite(v.back())) t.fail("list", "values must be finite");
-      }
+    for (const std::vector<double>& v : t.number_rows("list")) {
       if (v.size() != 4 && v.size() != 7 && v.size() != 10)
         t.fail("list", "each particle is [x, y, z, r] (+ [vx, vy, vz] (+ [wx, wy, wz]))");
       if (!(v[3] > 0.0)) t.fail("list", "radius must be positive");
@@ -260,8 +246,7 @@ void read_platens(const TableReader& top, Simulation& sim) {
   const auto platens = top.tables("platen");
   std::size_t strain_count = 0;
   for (const auto& t : platens)
-    if (t.has("mode") && t.raw("mode").is_string() && t.raw("mode").as_string().str == "strain")
-      ++strain_count;
+    if (t.peek_string("mode") == "strain") ++strain_count;
   for (const auto& t : platens) {
     const std::size_t w = wall_index(t, sim, "wall");
     const std::string mode = t.string("mode");
@@ -384,8 +369,8 @@ void read_triaxial(const TableReader& top, Scene& sc) {
 }  // namespace
 
 std::unique_ptr<Scene> load_scene(const std::string& path) {
-  const toml::value root = parse_toml_file(path);
-  const TableReader top(root, "", path);
+  const TomlDocument doc(path);
+  const TableReader top = doc.root();
   auto sc = std::make_unique<Scene>();
   sc->file = path;
   const fs::path dir = fs::path(path).parent_path();

@@ -4,47 +4,59 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <sstream>
+#include "dem/toml.hpp"
+
+static_assert(TOML_LIB_MAJOR == 3, "toml_reader.hpp forward-declares toml::v3 (toml++ 3.x)");
 
 namespace dem::scene {
 
 namespace {
-const char* type_name(const toml::value& v) {
+const char* type_name(const toml::node& v) {
   switch (v.type()) {
-    case toml::value_t::boolean:
+    case toml::node_type::boolean:
       return "a boolean";
-    case toml::value_t::integer:
+    case toml::node_type::integer:
       return "an integer";
-    case toml::value_t::floating:
+    case toml::node_type::floating_point:
       return "a number";
-    case toml::value_t::string:
+    case toml::node_type::string:
       return "a string";
-    case toml::value_t::array:
+    case toml::node_type::array:
       return "an array";
-    case toml::value_t::table:
+    case toml::node_type::table:
       return "a table";
     default:
       return "a date or time";
   }
 }
+
+// The number a node holds (an integer or a float), or nothing.
+std::optional<double> as_number(const toml::node& n) {
+  if (const auto* f = n.as_floating_point()) return f->get();
+  if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
+  return std::nullopt;
+}
 }  // namespace
 
-TableReader::TableReader(const toml::value& table, std::string where, std::string file)
-    : table_(&table), where_(std::move(where)), file_(std::move(file)) {
-  if (!table.is_table()) fail("", std::string("expected a table, got ") + type_name(table));
+TableReader::TableReader(const toml::node& table, std::string where, std::string file)
+    : table_(table.as_table()), where_(std::move(where)), file_(std::move(file)) {
+  if (!table_) {
+    throw InputError(locate(table) + ": " + (where_.empty() ? "" : "[" + where_ + "] ") +
+                     "expected a table, got " + type_name(table));
+  }
 }
 
-std::string TableReader::locate(const toml::value& v) const {
-  const auto loc = v.location();
-  if (loc.line() == 0) return file_;
-  return file_ + ":" + std::to_string(loc.line());
+std::string TableReader::locate(const toml::node& v) const {
+  const auto line = v.source().begin.line;
+  if (line == 0) return file_;
+  return file_ + ":" + std::to_string(line);
 }
 
 void TableReader::fail(const std::string& key, const std::string& message) const {
   const std::string where = where_.empty() ? "" : "[" + where_ + "] ";
-  if (!key.empty() && table_->is_table() && table_->as_table().count(key)) {
-    throw InputError(locate(table_->as_table().at(key)) + ": " + where + "key '" + key +
-                     "': " + message);
+  if (!key.empty()) {
+    if (const toml::node* v = table_->get(key))
+      throw InputError(locate(*v) + ": " + where + "key '" + key + "': " + message);
   }
   const std::string at = locate(*table_);
   if (key.empty()) throw InputError(at + ": " + where + message);
@@ -52,32 +64,22 @@ void TableReader::fail(const std::string& key, const std::string& message) const
 }
 
 bool TableReader::has(const std::string& key) const {
-  return table_->as_table().count(key) > 0;
+  return table_->contains(key);
 }
 
-const toml::value& TableReader::at(const std::string& key) const {
-  const auto& t = table_->as_table();
-  auto it = t.find(key);
-  if (it == t.end()) fail(key, "is required but missing");
+const toml::node& TableReader::at(const std::string& key) const {
+  const toml::node* v = table_->get(key);
+  if (!v) fail(key, "is required but missing");
   used_.insert(key);
-  return it->second;
-}
-
-const toml::value& TableReader::raw(const std::string& key) const {
-  return at(key);
+  return *v;
 }
 
 double TableReader::number(const std::string& key) const {
-  const toml::value& v = at(key);
-  double d;
-  if (v.is_floating())
-    d = v.as_floating();
-  else if (v.is_integer())
-    d = static_cast<double>(v.as_integer());
-  else
-    fail(key, std::string("expected a number, got ") + type_name(v));
-  if (!std::isfinite(d)) fail(key, "must be finite, got " + std::to_string(d));
-  return d;
+  const toml::node& v = at(key);
+  const std::optional<double> d = as_number(v);
+  if (!d) fail(key, std::string("expected a number, got ") + type_name(v));
+  if (!std::isfinite(*d)) fail(key, "must be finite, got " + std::to_string(*d));
+  return *d;
 }
 
 double TableReader::number_or(const std::string& key, double fallback) const {
@@ -85,9 +87,10 @@ double TableReader::number_or(const std::string& key, double fallback) const {
 }
 
 std::int64_t TableReader::integer(const std::string& key) const {
-  const toml::value& v = at(key);
-  if (!v.is_integer()) fail(key, std::string("expected an integer, got ") + type_name(v));
-  return v.as_integer();
+  const toml::node& v = at(key);
+  const auto* i = v.as_integer();
+  if (!i) fail(key, std::string("expected an integer, got ") + type_name(v));
+  return i->get();
 }
 
 std::int64_t TableReader::integer_or(const std::string& key, std::int64_t fallback) const {
@@ -96,44 +99,71 @@ std::int64_t TableReader::integer_or(const std::string& key, std::int64_t fallba
 
 bool TableReader::boolean_or(const std::string& key, bool fallback) const {
   if (!has(key)) return fallback;
-  const toml::value& v = at(key);
-  if (!v.is_boolean()) fail(key, std::string("expected true or false, got ") + type_name(v));
-  return v.as_boolean();
+  const toml::node& v = at(key);
+  const auto* b = v.as_boolean();
+  if (!b) fail(key, std::string("expected true or false, got ") + type_name(v));
+  return b->get();
 }
 
 std::string TableReader::string(const std::string& key) const {
-  const toml::value& v = at(key);
-  if (!v.is_string()) fail(key, std::string("expected a string, got ") + type_name(v));
-  return v.as_string().str;
+  const toml::node& v = at(key);
+  const auto* s = v.as_string();
+  if (!s) fail(key, std::string("expected a string, got ") + type_name(v));
+  return s->get();
 }
 
 std::string TableReader::string_or(const std::string& key, const std::string& fallback) const {
   return has(key) ? string(key) : fallback;
 }
 
+std::optional<std::string> TableReader::peek_string(const std::string& key) const {
+  const toml::node* v = table_->get(key);
+  if (!v || !v->is_string()) return std::nullopt;
+  return v->as_string()->get();
+}
+
 std::vector<double> TableReader::numbers(const std::string& key) const {
-  const toml::value& v = at(key);
-  if (!v.is_array()) fail(key, std::string("expected an array of numbers, got ") + type_name(v));
+  const toml::node& v = at(key);
+  const toml::array* a = v.as_array();
+  if (!a) fail(key, std::string("expected an array of numbers, got ") + type_name(v));
   std::vector<double> out;
-  for (const auto& e : v.as_array()) {
-    if (e.is_floating())
-      out.push_back(e.as_floating());
-    else if (e.is_integer())
-      out.push_back(static_cast<double>(e.as_integer()));
-    else
-      fail(key, std::string("expected an array of numbers, found ") + type_name(e));
-    if (!std::isfinite(out.back())) fail(key, "must hold finite numbers");
+  for (const toml::node& e : *a) {
+    const std::optional<double> d = as_number(e);
+    if (!d) fail(key, std::string("expected an array of numbers, found ") + type_name(e));
+    if (!std::isfinite(*d)) fail(key, "must hold finite numbers");
+    out.push_back(*d);
+  }
+  return out;
+}
+
+std::vector<std::vector<double>> TableReader::number_rows(const std::string& key) const {
+  const toml::node& v = at(key);
+  const toml::array* a = v.as_array();
+  if (!a || a->empty()) fail(key, "expected a non-empty array of arrays of numbers");
+  std::vector<std::vector<double>> out;
+  for (const toml::node& row : *a) {
+    const toml::array* r = row.as_array();
+    if (!r) fail(key, std::string("expected arrays of numbers, found ") + type_name(row));
+    std::vector<double>& o = out.emplace_back();
+    for (const toml::node& e : *r) {
+      const std::optional<double> d = as_number(e);
+      if (!d) fail(key, std::string("expected numbers, found ") + type_name(e));
+      if (!std::isfinite(*d)) fail(key, "values must be finite");
+      o.push_back(*d);
+    }
   }
   return out;
 }
 
 std::vector<std::string> TableReader::strings(const std::string& key) const {
-  const toml::value& v = at(key);
-  if (!v.is_array()) fail(key, std::string("expected an array of strings, got ") + type_name(v));
+  const toml::node& v = at(key);
+  const toml::array* a = v.as_array();
+  if (!a) fail(key, std::string("expected an array of strings, got ") + type_name(v));
   std::vector<std::string> out;
-  for (const auto& e : v.as_array()) {
-    if (!e.is_string()) fail(key, std::string("expected strings, found ") + type_name(e));
-    out.push_back(e.as_string().str);
+  for (const toml::node& e : *a) {
+    const auto* s = e.as_string();
+    if (!s) fail(key, std::string("expected strings, found ") + type_name(e));
+    out.push_back(s->get());
   }
   return out;
 }
@@ -149,7 +179,7 @@ Vec3 TableReader::vec3_or(const std::string& key, const Vec3& fallback) const {
 }
 
 TableReader TableReader::table(const std::string& key) const {
-  const toml::value& v = at(key);
+  const toml::node& v = at(key);
   if (!v.is_table()) fail(key, std::string("expected a table, got ") + type_name(v));
   return TableReader(v, where_.empty() ? key : where_ + "." + key, file_);
 }
@@ -157,99 +187,42 @@ TableReader TableReader::table(const std::string& key) const {
 std::vector<TableReader> TableReader::tables(const std::string& key) const {
   std::vector<TableReader> out;
   if (!has(key)) return out;
-  const toml::value& v = at(key);
-  if (!v.is_array()) fail(key, "expected an array of tables [[" + key + "]]");
-  const auto& a = v.as_array();
-  for (std::size_t k = 0; k < a.size(); ++k) {
-    if (!a[k].is_table()) fail(key, "expected an array of tables [[" + key + "]]");
+  const toml::node& v = at(key);
+  const toml::array* a = v.as_array();
+  if (!a) fail(key, "expected an array of tables [[" + key + "]]");
+  for (std::size_t k = 0; k < a->size(); ++k) {
+    const toml::node& e = *a->get(k);
+    if (!e.is_table()) fail(key, "expected an array of tables [[" + key + "]]");
     const std::string w =
         (where_.empty() ? key : where_ + "." + key) + "[" + std::to_string(k) + "]";
-    out.emplace_back(a[k], w, file_);
+    out.push_back(TableReader(e, w, file_));
   }
   return out;
 }
 
 void TableReader::finish() const {
-  std::set<std::string> unknown;
-  for (const auto& [k, v] : table_->as_table())
-    if (!used_.count(k)) unknown.insert(k);
-  if (!unknown.empty()) fail(*unknown.begin(), "unknown key (see docs/scene-format.md)");
-}
-
-namespace {
-
-// toml11 3.7 (Debian 12) reads past its buffer on a string that is not closed (found by
-// fuzz/fuzz_scene for '...' and '''...'''; its four string parsers share the rollback
-// that overruns); such input is refused here first.
-// Comments, basic strings and multi-line strings are skipped so that quotes inside them
-// do not count.
-void refuse_unclosed_literal_strings(const std::string& t, const std::string& path) {
-  const std::size_t n = t.size();
-  int line = 1;
-  bool ml_basic = false, ml_literal = false;
-  for (std::size_t i = 0; i < n;) {
-    const char c = t[i];
-    if (c == '\n') ++line;
-    if (ml_basic || ml_literal) {
-      if (t.compare(i, 3, ml_basic ? "\"\"\"" : "'''") == 0) {
-        ml_basic = ml_literal = false;
-        i += 3;
-      } else {
-        i += (ml_basic && c == '\\' && i + 1 < n && t[i + 1] != '\n') ? 2 : 1;
-      }
-      continue;
-    }
-    if (c == '#') {
-      while (i < n && t[i] != '\n') ++i;
-      continue;
-    }
-    if (t.compare(i, 3, "\"\"\"") == 0 || t.compare(i, 3, "'''") == 0) {
-      (c == '"' ? ml_basic : ml_literal) = true;
-      i += 3;
-      continue;
-    }
-    if (c == '"') {
-      ++i;
-      while (i < n && t[i] != '"' && t[i] != '\n')
-        i += (t[i] == '\\' && i + 1 < n && t[i + 1] != '\n') ? 2 : 1;
-      if (i >= n || t[i] != '"')
-        throw InputError(path + ":" + std::to_string(line) +
-                         ": TOML syntax error: a string (\"...\") is not closed on its line");
-      ++i;
-      continue;
-    }
-    if (c == '\'') {
-      std::size_t j = i + 1;
-      while (j < n && t[j] != '\'' && t[j] != '\n') ++j;
-      if (j >= n || t[j] != '\'')
-        throw InputError(path + ":" + std::to_string(line) +
-                         ": TOML syntax error: a literal string ('...') is not closed on its line");
-      i = j + 1;
-      continue;
-    }
-    ++i;
+  for (const auto& kv : *table_) {
+    const std::string k(kv.first.str());
+    if (!used_.count(k)) fail(k, "unknown key (see docs/scene-format.md)");
   }
-  if (ml_basic || ml_literal)
-    throw InputError(path + ": TOML syntax error: a multi-line string (" +
-                     (ml_basic ? "\"\"\"" : "'''") + ") is not closed before the end of the file");
 }
 
-}  // namespace
-
-toml::value parse_toml_file(const std::string& path) {
+TomlDocument::TomlDocument(const std::string& path) : path_(path) {
   if (!std::filesystem::exists(path)) throw InputError(path + ": file not found");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open for reading");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  refuse_unclosed_literal_strings(text, path);
-  std::istringstream is(text);
   try {
-    return toml::parse(is, path);
-  } catch (const toml::syntax_error& e) {
-    throw InputError(path + ": TOML syntax error:\n" + e.what());
-  } catch (const std::exception& e) {
-    throw InputError(path + ": " + e.what());
+    table_ = std::make_unique<toml::table>(parse_toml(text, path));
+  } catch (const TomlSyntaxError& e) {
+    throw InputError(e.what());
   }
+}
+
+TomlDocument::~TomlDocument() = default;
+
+TableReader TomlDocument::root() const {
+  return TableReader(*table_, "", path_);
 }
 
 }  // namespace dem::scene

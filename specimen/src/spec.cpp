@@ -8,8 +8,8 @@ namespace dem::specimen {
 
 GenerateSpec read_generate_spec(const std::string& path) {
   using scene::TableReader;
-  const toml::value root = scene::parse_toml_file(path);
-  const TableReader top(root, "", path);
+  const scene::TomlDocument doc(path);
+  const TableReader top = doc.root();
   GenerateSpec s;
   s.file = path;
   {

@@ -9,11 +9,13 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <set>
-#include <toml.hpp>
+#include "dem/toml.hpp"
 
 namespace dem::analysis {
 
@@ -688,57 +690,56 @@ Region parse_region(const std::string& spec_in) {
 
 std::vector<Region> read_regions_toml(const std::string& path) {
   if (!std::filesystem::exists(path)) throw RegionError(path + ": region file not found");
-  toml::value root;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw RegionError(path + ": cannot open for reading");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  toml::table root;
   try {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw RegionError(path + ": cannot open for reading");
-    root = toml::parse(in, path);
-  } catch (const RegionError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw RegionError(path + ": TOML syntax error:\n" + e.what());
+    root = parse_toml(text, path);
+  } catch (const TomlSyntaxError& e) {
+    throw RegionError(e.what());
   }
-  if (!root.is_table() || !root.as_table().count("region") ||
-      !root.as_table().at("region").is_array())
-    throw RegionError(path + ": no [[region]] tables");
-  const auto& arr = root.as_table().at("region").as_array();
+  const toml::array* arr = root["region"].as_array();
+  if (!arr) throw RegionError(path + ": no [[region]] tables");
+  auto line_of = [&](const toml::node& v) {
+    const auto l = v.source().begin.line;
+    return l == 0 ? path : path + ":" + std::to_string(l);
+  };
+  auto number_of = [](const toml::node& n) -> std::optional<double> {
+    if (const auto* f = n.as_floating_point()) return f->get();
+    if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
+    return std::nullopt;
+  };
   std::vector<Region> out;
-  for (std::size_t i = 0; i < arr.size(); ++i) {
-    const toml::value& tab = arr[i];
-    auto line_of = [&](const toml::value& v) {
-      const auto l = v.location().line();
-      return l == 0 ? path : path + ":" + std::to_string(l);
-    };
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    const toml::node& tab = *arr->get(i);
     const std::string table = "[region[" + std::to_string(i + 1) + "]] ";
-    if (!tab.is_table()) throw RegionError(line_of(tab) + ": " + table + "expected a table");
-    const auto& t = tab.as_table();
+    const toml::table* t = tab.as_table();
+    if (!t) throw RegionError(line_of(tab) + ": " + table + "expected a table");
     auto where = [&](const std::string& key) {
-      if (!key.empty() && t.count(key)) return line_of(t.at(key)) + ": " + table;
+      if (const toml::node* v = t->get(key); v && !key.empty()) return line_of(*v) + ": " + table;
       return line_of(tab) + ": " + table;
     };
-    if (!t.count("shape") || !t.at("shape").is_string())
+    const auto* shape_node = t->get_as<std::string>("shape");
+    if (!shape_node)
       throw RegionError(where("shape") +
                         "key 'shape': a string is required (cylinder, box, sphere, slab)");
-    const std::string shape = t.at("shape").as_string();
+    const std::string shape = shape_node->get();
     std::map<std::string, Value> keys;
-    for (const auto& [k, v] : t) {
+    for (const auto& [key, v] : *t) {
+      const std::string k(key.str());
       if (k == "shape") continue;
       Value val;
-      if (v.is_string()) {
+      if (const auto* s = v.as_string()) {
         val.is_text = true;
-        val.text = v.as_string();
-      } else if (v.is_integer()) {
-        val.numbers.push_back(static_cast<double>(v.as_integer()));
-      } else if (v.is_floating()) {
-        val.numbers.push_back(v.as_floating());
-      } else if (v.is_array()) {
-        for (const auto& e : v.as_array()) {
-          if (e.is_integer())
-            val.numbers.push_back(static_cast<double>(e.as_integer()));
-          else if (e.is_floating())
-            val.numbers.push_back(e.as_floating());
-          else
-            throw RegionError(where(k) + "key '" + k + "': array elements must be numbers");
+        val.text = s->get();
+      } else if (const std::optional<double> d = number_of(v)) {
+        val.numbers.push_back(*d);
+      } else if (const toml::array* a = v.as_array()) {
+        for (const toml::node& e : *a) {
+          const std::optional<double> x = number_of(e);
+          if (!x) throw RegionError(where(k) + "key '" + k + "': array elements must be numbers");
+          val.numbers.push_back(*x);
         }
       } else {
         throw RegionError(where(k) + "key '" + k + "': must be a number, an array or a string");

@@ -6,6 +6,7 @@
 //   owners -> walls -> force contributors (membrane, ...) -> half kick -> step hooks
 //   (controllers) -> outputs (the caller's).
 #pragma once
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -125,6 +126,9 @@ class Simulation {
   const PairList& pairs() const { return pairs_; }
   const WallContactList& wall_contacts() const { return wall_contacts_; }
   const RunCounters& counters() const { return counters_; }
+  /// The largest distance a sphere has moved since the last neighbour rebuild (as of the
+  /// last drift; 0 right after a rebuild).
+  double max_displacement_since_rebuild() const { return std::sqrt(max_disp2_); }
   PhaseTimers& timers() { return timers_; }
   const PhaseTimers& timers() const { return timers_; }
   KernelFeatures features() const { return features_; }

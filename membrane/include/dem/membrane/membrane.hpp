@@ -21,6 +21,7 @@
 #pragma once
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "dem/simulation.hpp"
@@ -102,6 +103,8 @@ class Membrane : public ForceContributor {
 
  private:
   void remap_after_rebuild(const Simulation& sim);
+  /// Has some sphere moved more than displacement_limit since the last update?
+  bool displaced_beyond_limit(const Simulation& sim);
   template <class A>
   void state(A& ar);
   MembraneParams p_;
@@ -112,6 +115,10 @@ class Membrane : public ForceContributor {
   std::vector<std::uint64_t> ref_id_;
   std::uint64_t seen_rebuilds_ = ~std::uint64_t(0);
   std::uint64_t updates_ = 0;
+  // max |x0 - ref| (x0: the engine's positions at its last rebuild), for the
+  // (seen_rebuilds_, updates_) at which it was computed; derived, so not in the checkpoint.
+  double ref_offset_ = 0.0;
+  std::pair<std::uint64_t, std::uint64_t> offset_key_{~std::uint64_t(0), ~std::uint64_t(0)};
   double total_force_ = 0.0, lateral_area_ = 0.0, radius_ = 0.0;
   MembraneUpdate last_;
   std::vector<MembraneUpdate> history_;

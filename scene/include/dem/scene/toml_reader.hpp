@@ -1,14 +1,23 @@
 // Checked access to a TOML table: every error names the file, the key and the line, and
 // keys that nobody asked for are errors too (a misspelt key must not be ignored).
+// The parser is toml++ (Debian libtomlplusplus-dev); only toml_reader.cpp includes it.
 #pragma once
+#include <cstdint>
+#include <memory>
 #include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
-#include <toml.hpp>
 #include <vector>
 
 #include "dem/vec3.hpp"
+
+namespace toml {
+inline namespace v3 {  // toml++ 3.x; toml_reader.cpp asserts the version
+class node;
+class table;
+}  // namespace v3
+}  // namespace toml
 
 namespace dem::scene {
 
@@ -20,9 +29,6 @@ class InputError : public std::runtime_error {
 
 class TableReader {
  public:
-  /// `where` is the table's path, e.g. "simulation" or "wall[2]"; `file` the scene file.
-  TableReader(const toml::value& table, std::string where, std::string file);
-
   bool has(const std::string& key) const;
   double number(const std::string& key) const;
   double number_or(const std::string& key, double fallback) const;
@@ -31,11 +37,14 @@ class TableReader {
   bool boolean_or(const std::string& key, bool fallback) const;
   std::string string(const std::string& key) const;
   std::string string_or(const std::string& key, const std::string& fallback) const;
+  /// The string at key if there is one, without marking the key read (for a first pass).
+  std::optional<std::string> peek_string(const std::string& key) const;
   Vec3 vec3(const std::string& key) const;
   Vec3 vec3_or(const std::string& key, const Vec3& fallback) const;
   std::vector<double> numbers(const std::string& key) const;  // an array of numbers
+  /// An array of arrays of numbers, e.g. [[x, y, z, r], ...]; the rows may differ in length.
+  std::vector<std::vector<double>> number_rows(const std::string& key) const;
   std::vector<std::string> strings(const std::string& key) const;
-  const toml::value& raw(const std::string& key) const;  // marks the key used
   /// Sub-table reader (marks the key used); throws if it is not a table.
   TableReader table(const std::string& key) const;
   /// Array of tables ([[key]]); empty if absent.
@@ -54,14 +63,29 @@ class TableReader {
   const std::string& where() const { return where_; }
 
  private:
-  const toml::value& at(const std::string& key) const;
-  std::string locate(const toml::value& v) const;
-  const toml::value* table_;
+  friend class TomlDocument;
+  /// `where` is the table's path, e.g. "simulation" or "wall[2]"; `file` the scene file.
+  TableReader(const toml::node& table, std::string where, std::string file);
+  const toml::node& at(const std::string& key) const;
+  std::string locate(const toml::node& v) const;
+  const toml::table* table_;
   std::string where_, file_;
   mutable std::set<std::string> used_;
 };
 
-/// Parses a TOML file; syntax errors become InputError with the parser's location.
-toml::value parse_toml_file(const std::string& path);
+/// A parsed TOML file; syntax errors become InputError with the file, line and column.
+class TomlDocument {
+ public:
+  explicit TomlDocument(const std::string& path);
+  ~TomlDocument();
+  TomlDocument(const TomlDocument&) = delete;
+  TomlDocument& operator=(const TomlDocument&) = delete;
+  /// The top-level table (it must outlive the readers made from it).
+  TableReader root() const;
+
+ private:
+  std::unique_ptr<toml::table> table_;
+  std::string path_;
+};
 
 }  // namespace dem::scene
