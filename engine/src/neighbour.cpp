@@ -332,7 +332,7 @@ void Simulation::rebuild() {
   counters_.last_rebuild_step = counters_.step;
 }
 
-void Simulation::refresh_ghosts() {
+void Simulation::refresh_ghosts(bool barrier) {
   if (p_.n_ghost == 0) return;
   const ImageGroup& g = ghosts_->images();
   const std::size_t nr = p_.n_real;
@@ -341,14 +341,21 @@ void Simulation::refresh_ghosts() {
     v = r(1, 0) * a + r(1, 1) * b + r(1, 2) * c;
     w = r(2, 0) * a + r(2, 1) * b + r(2, 2) * c;
   };
-#pragma omp for schedule(static)
-  for (std::ptrdiff_t gq = 0; gq < std::ptrdiff_t(p_.n_ghost); ++gq) {
+  auto refresh = [&](std::ptrdiff_t gq) {
     const std::size_t q = nr + gq;
     const std::int32_t o = p_.ghost_owner[gq];
     const Mat3& r = g.rotation[p_.ghost_image[gq]];
     rot(r, p_.x[o], p_.y[o], p_.z[o], p_.x[q], p_.y[q], p_.z[q]);
     rot(r, p_.vx[o], p_.vy[o], p_.vz[o], p_.vx[q], p_.vy[q], p_.vz[q]);
     rot(r, p_.wx[o], p_.wy[o], p_.wz[o], p_.wx[q], p_.wy[q], p_.wz[q]);
+  };
+  const std::ptrdiff_t ng = static_cast<std::ptrdiff_t>(p_.n_ghost);
+  if (barrier) {
+#pragma omp for schedule(static)
+    for (std::ptrdiff_t gq = 0; gq < ng; ++gq) refresh(gq);
+  } else {
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t gq = 0; gq < ng; ++gq) refresh(gq);
   }
 }
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <numbers>
 #include <stdexcept>
 
@@ -207,6 +208,8 @@ void Simulation::compute_forces() {
   for (auto& c : contributors_) {
     ScopedPhase sp(timers_, c->phase());
     c->add_forces(*this);
+#pragma omp parallel num_threads(team_size())
+    c->add_forces_shared(*this);
   }
 }
 
@@ -216,9 +219,13 @@ void Simulation::step() {
   mark_ = PhaseTimers::clock::now();
 #pragma omp parallel num_threads(team_size())
   {
-    kick_drift();
+    kick_drift();  // ends with a barrier
     mark_phase(Phase::Integrate);
+    // The ghosts follow their owners here, so that the closing barrier of this region is
+    // the one the pair loop needs; a rebuild below lists and refreshes them anew.
+    if (p_.n_ghost > 0) refresh_ghosts(/*barrier=*/false);
   }
+  if (p_.n_ghost > 0) mark_phase(Phase::Periodic);
   const double max_d2 = largest_displacement2();
   for (auto& w : walls) {
     w.point += params.dt * w.velocity;
@@ -230,34 +237,38 @@ void Simulation::step() {
     ScopedPhase sp(timers_, Phase::Neighbour);
     rebuild();
   }
-  // One parallel region for the forces (and the closing half kick when no force
-  // contributor has to run in between).
-  const bool kick_inside = contributors_.empty();
+  // One parallel region for the forces, the force contributors (run by the master thread
+  // while the others wait: they are serial code) and the closing half kick.
+  std::exception_ptr failure;
   mark_ = PhaseTimers::clock::now();
 #pragma omp parallel num_threads(team_size())
   {
-    if (!rebuilt && p_.n_ghost > 0) {
-      refresh_ghosts();
-      mark_phase(Phase::Periodic);
+    forces_in_region();  // ends with a barrier (the gather)
+    if (!contributors_.empty()) {
+#pragma omp master
+      {
+        try {
+          for (auto& c : contributors_) {
+            ScopedPhase sp(timers_, c->phase());
+            c->add_forces(*this);
+          }
+        } catch (...) {
+          failure = std::current_exception();  // rethrown outside the parallel region
+        }
+        mark_ = PhaseTimers::clock::now();
+      }
+#pragma omp barrier
+      if (!failure) {
+        for (auto& c : contributors_) c->add_forces_shared(*this);  // each ends with a barrier
+        mark_phase(contributors_.back()->phase());
+      }
     }
-    forces_in_region();
-    if (kick_inside) {
+    if (!failure) {
       half_kick();
       mark_phase(Phase::Integrate);
     }
   }
-  if (!kick_inside) {
-    for (auto& c : contributors_) {
-      ScopedPhase sp(timers_, c->phase());
-      c->add_forces(*this);
-    }
-    mark_ = PhaseTimers::clock::now();
-#pragma omp parallel num_threads(team_size())
-    {
-      half_kick();
-      mark_phase(Phase::Integrate);
-    }
-  }
+  if (failure) std::rethrow_exception(failure);
   ++counters_.step;
   counters_.time += params.dt;
   if (!hooks_.empty()) {

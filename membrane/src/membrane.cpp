@@ -237,19 +237,30 @@ void Membrane::add_forces(Simulation& sim) {
       if (std::abs(s - p_.pressure) > p_.stress_tolerance * p_.pressure) update(sim, "stress");
     }
   }
-  // Pressure times cell area, radially inwards through the centre.
-  ParticleStore& p = sim.particles();
+  // The total of the forces add_forces_shared applies (a sphere on the axis has no radial
+  // direction and gets none).
+  const ParticleStore& p = sim.particles();
   double total = 0.0;
   for (std::size_t m = 0; m < members_.size(); ++m) {
+    const std::int32_t q = members_[m];
+    if (p.x[q] != 0.0 || p.y[q] != 0.0) total += p_.pressure * area_[m];
+  }
+  total_force_ = total;
+}
+
+void Membrane::add_forces_shared(Simulation& sim) {
+  // Pressure times cell area, radially inwards through the centre (Fig. 3).
+  ParticleStore& p = sim.particles();
+  const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(members_.size());
+#pragma omp for schedule(static)
+  for (std::ptrdiff_t m = 0; m < n; ++m) {
     const std::int32_t q = members_[m];
     const double rho = std::hypot(p.x[q], p.y[q]);
     if (!(rho > 0.0)) continue;
     const double f = p_.pressure * area_[m];
     p.fx[q] -= f * p.x[q] / rho;
     p.fy[q] -= f * p.y[q] / rho;
-    total += f;
   }
-  total_force_ = total;
 }
 
 namespace {

@@ -45,7 +45,11 @@ class Stateful {
 /// A part of a scene that adds forces every step after the walls (the membrane, ...).
 class ForceContributor : public Stateful {
  public:
+  /// Serial part (checks, updates): one thread runs it while the others wait.
   virtual void add_forces(Simulation& sim) = 0;
+  /// Then every thread of the force region runs this, for loops shared out with an orphaned
+  /// `#pragma omp for` (each ends with its barrier); the same bits for any thread count.
+  virtual void add_forces_shared(Simulation& /*sim*/) {}
   virtual Phase phase() const { return Phase::Membrane; }
 };
 
@@ -178,7 +182,7 @@ class Simulation {
  private:
   void compute_masses();
   void choose_kernel();
-  void refresh_ghosts();
+  void refresh_ghosts(bool barrier = true);
   void pair_forces();
   void gather_forces();
   void wall_forces();

@@ -63,6 +63,7 @@ class Membrane : public ForceContributor {
   explicit Membrane(const MembraneParams& p);
 
   void add_forces(Simulation& sim) override;
+  void add_forces_shared(Simulation& sim) override;
   Phase phase() const override { return Phase::Membrane; }
   const char* state_name() const override { return "membrane"; }
   void save_state(cereal::BinaryOutputArchive& ar) const override;
