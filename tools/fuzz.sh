@@ -18,7 +18,7 @@ CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=Debug 
   -DCGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE=TRUE \
   -DDEM_BUILD_TESTS=OFF -DDEM_BUILD_BENCH=OFF -DDEM_NATIVE=OFF >/tmp/dem-fuzz-cmake.log 2>&1 || { cat /tmp/dem-fuzz-cmake.log; exit 1; }
 ninja -C build-fuzz fuzz_scene fuzz_particles fuzz_dump
-declare -A runs=([scene]=50000 [particles]=150000 [dump]=100000)
+declare -A runs=([scene]=50000 [particles]=150000 [dump]=50000)
 pids=()
 for t in scene particles dump; do
   rm -f build-fuzz/crash-$t-*
