@@ -122,18 +122,22 @@ std::optional<std::string> TableReader::peek_string(const std::string& key) cons
   return v->as_string()->get();
 }
 
-std::vector<double> TableReader::numbers(const std::string& key) const {
-  const toml::node& v = at(key);
-  const toml::array* a = v.as_array();
-  if (!a) fail(key, std::string("expected an array of numbers, got ") + type_name(v));
+std::vector<double> TableReader::array_numbers(const std::string& key, const toml::array& a) const {
   std::vector<double> out;
-  for (const toml::node& e : *a) {
+  for (const toml::node& e : a) {
     const std::optional<double> d = as_number(e);
     if (!d) fail(key, std::string("expected an array of numbers, found ") + type_name(e));
     if (!std::isfinite(*d)) fail(key, "must hold finite numbers");
     out.push_back(*d);
   }
   return out;
+}
+
+std::vector<double> TableReader::numbers(const std::string& key) const {
+  const toml::node& v = at(key);
+  const toml::array* a = v.as_array();
+  if (!a) fail(key, std::string("expected an array of numbers, got ") + type_name(v));
+  return array_numbers(key, *a);
 }
 
 std::vector<std::vector<double>> TableReader::number_rows(const std::string& key) const {
@@ -144,13 +148,7 @@ std::vector<std::vector<double>> TableReader::number_rows(const std::string& key
   for (const toml::node& row : *a) {
     const toml::array* r = row.as_array();
     if (!r) fail(key, std::string("expected arrays of numbers, found ") + type_name(row));
-    std::vector<double>& o = out.emplace_back();
-    for (const toml::node& e : *r) {
-      const std::optional<double> d = as_number(e);
-      if (!d) fail(key, std::string("expected numbers, found ") + type_name(e));
-      if (!std::isfinite(*d)) fail(key, "values must be finite");
-      o.push_back(*d);
-    }
+    out.push_back(array_numbers(key, *r));
   }
   return out;
 }

@@ -16,6 +16,7 @@ namespace toml {
 inline namespace v3 {  // toml++ 3.x; toml_reader.cpp asserts the version
 class node;
 class table;
+class array;
 }  // namespace v3
 }  // namespace toml
 
@@ -67,6 +68,7 @@ class TableReader {
   /// `where` is the table's path, e.g. "simulation" or "wall[2]"; `file` the scene file.
   TableReader(const toml::node& table, std::string where, std::string file);
   const toml::node& at(const std::string& key) const;
+  std::vector<double> array_numbers(const std::string& key, const toml::array& a) const;
   std::string locate(const toml::node& v) const;
   const toml::table* table_;
   std::string where_, file_;
