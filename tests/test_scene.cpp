@@ -57,3 +57,21 @@ TEST(Scene, EveryBadSceneHasItsOwnMessage) {
   EXPECT_GE(n, 15);
   EXPECT_EQ(messages.size(), std::size_t(n)) << "two bad scenes share a message";
 }
+
+TEST(Scene, InlineParticleListLoads) {
+  const fs::path f = fs::temp_directory_path() / "dem_test_inline_list.toml";
+  {
+    std::ofstream out(f);
+    out << "[simulation]\nsteps = 10\ndt = 1e-7\n\n[[material]]\nname = \"glass\"\n"
+           "youngs_modulus = 4.8e10\npoisson_ratio = 0.2\ndensity = 2800.0\n\n[particles]\n"
+           "material = \"glass\"\nlist = [[0.0, 0.0, 0.0, 0.001],\n"
+           "        [0.01, 0, 0, 0.002, 1.5, 0, 0]]  # the second with a velocity\n";
+  }
+  auto sc = load_scene(f.string());
+  const auto& p = sc->sim.particles();
+  ASSERT_EQ(p.size(), 2u);
+  EXPECT_DOUBLE_EQ(p.radius[1], 0.002);
+  EXPECT_DOUBLE_EQ(p.x[1], 0.01);
+  EXPECT_DOUBLE_EQ(p.vx[1], 1.5);
+  fs::remove(f);
+}
