@@ -8,3 +8,4 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/membrane_bench.cmake OPTIONAL)
 add_executable(time_vs_error time_vs_error.cpp)
 target_link_libraries(time_vs_error PRIVATE dem_scene dem_options)
 target_compile_definitions(time_vs_error PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(time_vs_error PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # materials.hpp

@@ -56,6 +56,7 @@
 #include "dem/scene/scene.hpp"
 #include "dem/scene/triaxial.hpp"
 #include "dem/simulation.hpp"
+#include "materials.hpp"  // tests/: dem::test::add_material, add_rigid
 
 namespace {
 
@@ -148,24 +149,7 @@ std::string fmt(const char* f, double v) {
   return b;
 }
 
-// ---- Materials --------------------------------------------------------------------------
-
-std::uint32_t add_solid(Simulation& s, const char* name, double E, double nu, double rho) {
-  dem::Material m;
-  m.name = name;
-  m.youngs_modulus = E;
-  m.poisson_ratio = nu;
-  m.shear_modulus = E / (2 * (1 + nu));
-  m.density = rho;
-  return s.materials.add(m);
-}
-
-std::uint32_t add_rigid(Simulation& s) {
-  dem::Material m;
-  m.name = "rigid";
-  m.youngs_modulus = m.shear_modulus = std::numeric_limits<double>::infinity();
-  return s.materials.add(m);
-}
+// ---- Walls ------------------------------------------------------------------------------
 
 dem::PlanarWall wall(const char* name, const Vec3& point, const Vec3& normal, std::uint32_t mat) {
   dem::PlanarWall w;
@@ -199,8 +183,8 @@ ImpactSweep oblique_impacts(double dt_fraction) {
   for (int deg = 40; deg <= 85; deg += 5) angles.push_back(deg * kPi / 180.0);
   const std::size_t n = angles.size();
   Simulation s;
-  const std::uint32_t m = add_solid(s, "Al oxide", E, nu, rho);
-  const std::uint32_t rigid = add_rigid(s);
+  const std::uint32_t m = dem::test::add_material(s, "Al oxide", E, nu, rho);
+  const std::uint32_t rigid = dem::test::add_rigid(s, "rigid");
   s.materials.set_default(mu, e);
   s.walls.push_back(wall("plane", Vec3::Zero(), Vec3(0, 0, 1), rigid));
   s.params.skin = 0.2 * r;
@@ -290,8 +274,9 @@ constexpr double kMeanRadius = 0.0025;
 constexpr double kRelease = 1.00005;
 
 void build_box(Simulation& s, const Packing& pk, double radius_factor) {
-  const std::uint32_t m = add_solid(s, "steel", 2 * kSteelG * (1 + kSteelNu), kSteelNu, kSteelRho);
-  const std::uint32_t rigid = add_rigid(s);
+  const std::uint32_t m =
+      dem::test::add_material(s, "steel", 2 * kSteelG * (1 + kSteelNu), kSteelNu, kSteelRho);
+  const std::uint32_t rigid = dem::test::add_rigid(s, "rigid");
   s.materials.set_default(0.0, 1.0);
   const double L = pk.box;
   s.walls.push_back(wall("x-", Vec3(0, 0, 0), Vec3(1, 0, 0), rigid));
@@ -738,23 +723,21 @@ void triaxial_case(Output& csv, const std::string& scene_path, const fs::path& w
                    std::string(f == kDtFractions.front() ? "reference" : "dt sweep") +
                        (f == f0 ? "; shipped default" : "")});
   const std::string at = "at dt " + fmt("%.2f", f0);
+  // The base scene with one key set.
+  auto one_key = [&](const char* table, const char* key, std::string value) {
+    return [=] {
+      SceneText t = base;
+      t.set(table, key, value);
+      return t;
+    };
+  };
   // Membrane stress tolerance (shipped 0.02) and displacement limit (default rmin / 10).
   for (double tol : {0.005, 0.01, 0.05, 0.1})
     set.push_back({"membrane_stress_tolerance", tol,
-                   [=] {
-                     SceneText t = base;
-                     t.set("[membrane]", "stress_tolerance", num(tol));
-                     return t;
-                   },
-                   at});
+                   one_key("[membrane]", "stress_tolerance", num(tol)), at});
   for (double lim : {0.05, 0.2, 0.5})
     set.push_back({"membrane_displacement_limit_over_rmin", lim,
-                   [=] {
-                     SceneText t = base;
-                     t.set("[membrane]", "displacement_limit", num(lim * rmin));
-                     return t;
-                   },
-                   at});
+                   one_key("[membrane]", "displacement_limit", num(lim * rmin)), at});
   // Density scaling at the reference's axial strain rate (with the inertial number fixed
   // instead, the rate would fall with the scale and the step count would not change), with
   // the macro rows at the same strain spacing. The rate is the reference run's, known once
@@ -774,21 +757,12 @@ void triaxial_case(Output& csv, const std::string& scene_path, const fs::path& w
                    at + "; axial strain rate of the reference"});
   // Skin and reorder interval change only the summation order (round-off).
   for (double sk : {0.05, 0.1, 0.4})
-    set.push_back({"skin_over_radius", sk,
-                   [=] {
-                     SceneText t = base;
-                     t.set("[simulation]", "skin", num(sk * rmean));
-                     return t;
-                   },
+    set.push_back({"skin_over_radius", sk, one_key("[simulation]", "skin", num(sk * rmean)),
                    at + "; round-off only"});
   for (int ro : {0, 10})
     if (ro != reorder0)
       set.push_back({"reorder_every", double(ro),
-                     [=] {
-                       SceneText t = base;
-                       t.set("[simulation]", "reorder_every", std::to_string(ro));
-                       return t;
-                     },
+                     one_key("[simulation]", "reorder_every", std::to_string(ro)),
                      at + "; round-off only"});
   // The specimen's own scatter: the same run from centres moved at random by up to 1e-6 of
   // the radius (2.5 nm), six seeds. Any change to the path (a time step, a membrane update
@@ -799,11 +773,7 @@ void triaxial_case(Output& csv, const std::string& scene_path, const fs::path& w
     const std::string file = (work / ("perturbed_" + std::to_string(seed) + ".xyzr")).string();
     perturbed_copy(particles, file, amplitude, seed);
     set.push_back({"perturbed_start_seed", double(seed),
-                   [=] {
-                     SceneText t = base;
-                     t.set("[particles]", "file", "\"" + file + "\"");
-                     return t;
-                   },
+                   one_key("[particles]", "file", "\"" + file + "\""),
                    at + "; scatter of the specimen: centres moved by up to " +
                        fmt("%.0e", amplitude) + " r"});
   }

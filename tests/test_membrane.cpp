@@ -81,7 +81,7 @@ TEST(Membrane, ConfinesToRestAtItsPressure) {
   const Membrane& m = *c.membrane;
   EXPECT_GT(m.sphere_count(), 20u);
   // The forces add up to pressure times the lateral area of S' (exact coverage).
-  EXPECT_NEAR(m.total_force(), p * m.lateral_area(), 1e-9 * p * m.lateral_area());
+  EXPECT_NEAR(m.total_force(c.sim), p * m.lateral_area(), 1e-9 * p * m.lateral_area());
   EXPECT_LT(m.last_update().coverage_error, 1e-9);
   // At rest the internal radial stress is the confining pressure.
   EXPECT_LT(c.sim.kinetic_energy_translational(), 1e-9);

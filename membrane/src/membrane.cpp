@@ -237,15 +237,17 @@ void Membrane::add_forces(Simulation& sim) {
       if (std::abs(s - p_.pressure) > p_.stress_tolerance * p_.pressure) update(sim, "stress");
     }
   }
-  // The total of the forces add_forces_shared applies (a sphere on the axis has no radial
-  // direction and gets none).
+}
+
+double Membrane::total_force(const Simulation& sim) const {
+  // What add_forces_shared applies (a sphere on the axis has no radial direction, no force).
   const ParticleStore& p = sim.particles();
   double total = 0.0;
   for (std::size_t m = 0; m < members_.size(); ++m) {
     const std::int32_t q = members_[m];
     if (p.x[q] != 0.0 || p.y[q] != 0.0) total += p_.pressure * area_[m];
   }
-  total_force_ = total;
+  return total;
 }
 
 void Membrane::add_forces_shared(Simulation& sim) {
@@ -324,7 +326,7 @@ void serialize(A& ar, MembraneUpdate& u) {
 template <class A>
 void Membrane::state(A& ar) {
   ar(p_.pressure, members_, area_, member_id_, ref_x_, ref_y_, ref_z_, ref_id_);
-  ar(seen_rebuilds_, updates_, total_force_, lateral_area_, radius_, last_, history_);
+  ar(seen_rebuilds_, updates_, lateral_area_, radius_, last_, history_);
 }
 DEM_STATE_FUNCTIONS(Membrane)
 

@@ -144,7 +144,7 @@ void Outputs::write_timeseries_row(const Simulation& sim) {
     std::fprintf(ts_, ",%.10e,%.10e,%.10e", w.force.x(), w.force.y(), w.force.z());
   if (membrane_)
     std::fprintf(ts_, ",%zu,%.3e,%.10e,%.10e,%.10e", membrane_->sphere_count(),
-                 membrane_->last_update().coverage_error, membrane_->total_force(),
+                 membrane_->last_update().coverage_error, membrane_->total_force(sim),
                  membrane_->radial_stress(sim), membrane_->params().pressure);
   std::fprintf(ts_, "\n");
   std::fflush(ts_);

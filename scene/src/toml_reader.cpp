@@ -29,13 +29,6 @@ const char* type_name(const toml::node& v) {
       return "a date or time";
   }
 }
-
-// The number a node holds (an integer or a float), or nothing.
-std::optional<double> as_number(const toml::node& n) {
-  if (const auto* f = n.as_floating_point()) return f->get();
-  if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
-  return std::nullopt;
-}
 }  // namespace
 
 TableReader::TableReader(const toml::node& table, std::string where, std::string file)
@@ -76,7 +69,7 @@ const toml::node& TableReader::at(const std::string& key) const {
 
 double TableReader::number(const std::string& key) const {
   const toml::node& v = at(key);
-  const std::optional<double> d = as_number(v);
+  const std::optional<double> d = toml_number(v);
   if (!d) fail(key, std::string("expected a number, got ") + type_name(v));
   if (!std::isfinite(*d)) fail(key, "must be finite, got " + std::to_string(*d));
   return *d;
@@ -125,7 +118,7 @@ std::optional<std::string> TableReader::peek_string(const std::string& key) cons
 std::vector<double> TableReader::array_numbers(const std::string& key, const toml::array& a) const {
   std::vector<double> out;
   for (const toml::node& e : a) {
-    const std::optional<double> d = as_number(e);
+    const std::optional<double> d = toml_number(e);
     if (!d) fail(key, std::string("expected an array of numbers, found ") + type_name(e));
     if (!std::isfinite(*d)) fail(key, "must hold finite numbers");
     out.push_back(*d);

@@ -705,11 +705,6 @@ std::vector<Region> read_regions_toml(const std::string& path) {
     const auto l = v.source().begin.line;
     return l == 0 ? path : path + ":" + std::to_string(l);
   };
-  auto number_of = [](const toml::node& n) -> std::optional<double> {
-    if (const auto* f = n.as_floating_point()) return f->get();
-    if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
-    return std::nullopt;
-  };
   std::vector<Region> out;
   for (std::size_t i = 0; i < arr->size(); ++i) {
     const toml::node& tab = *arr->get(i);
@@ -733,11 +728,11 @@ std::vector<Region> read_regions_toml(const std::string& path) {
       if (const auto* s = v.as_string()) {
         val.is_text = true;
         val.text = s->get();
-      } else if (const std::optional<double> d = number_of(v)) {
+      } else if (const std::optional<double> d = toml_number(v)) {
         val.numbers.push_back(*d);
       } else if (const toml::array* a = v.as_array()) {
         for (const toml::node& e : *a) {
-          const std::optional<double> x = number_of(e);
+          const std::optional<double> x = toml_number(e);
           if (!x) throw RegionError(where(k) + "key '" + k + "': array elements must be numbers");
           val.numbers.push_back(*x);
         }

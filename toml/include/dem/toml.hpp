@@ -52,7 +52,16 @@ class TomlCheckFailed : public std::runtime_error {
 #pragma pop_macro("NDEBUG")
 #include <cassert>  // back to the build's own assert()
 
+#include <optional>
+
 namespace dem {
 /// Parses TOML text read from `path` (named in the errors). Throws TomlSyntaxError.
 toml::table parse_toml(std::string_view text, const std::string& path);
+
+/// The number a node holds (an integer or a float), or nothing.
+inline std::optional<double> toml_number(const toml::node& n) {
+  if (const auto* f = n.as_floating_point()) return f->get();
+  if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
+  return std::nullopt;
+}
 }  // namespace dem

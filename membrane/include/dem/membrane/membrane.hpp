@@ -92,8 +92,9 @@ class Membrane : public ForceContributor {
   /// Cross-sectional area of the surface the pressure acts on: theta/2 times the
   /// cell-area-weighted mean of rho^2 over the membrane spheres (their centres; S').
   double surface_area(const Simulation& sim) const;
-  /// Total membrane force magnitude applied in the last step [N].
-  double total_force() const { return total_force_; }
+  /// Total magnitude of the membrane forces on the spheres where they are now [N] (after a
+  /// step: the forces that step applied).
+  double total_force(const Simulation& sim) const;
   /// Lateral area of the unrolled surface S' at the last update [m^2].
   double lateral_area() const { return lateral_area_; }
   /// Writes the current membrane on S' as CSV: one row per cell vertex
@@ -120,7 +121,7 @@ class Membrane : public ForceContributor {
   // (seen_rebuilds_, updates_) at which it was computed; derived, so not in the checkpoint.
   double ref_offset_ = 0.0;
   std::pair<std::uint64_t, std::uint64_t> offset_key_{~std::uint64_t(0), ~std::uint64_t(0)};
-  double total_force_ = 0.0, lateral_area_ = 0.0, radius_ = 0.0;
+  double lateral_area_ = 0.0, radius_ = 0.0;
   MembraneUpdate last_;
   std::vector<MembraneUpdate> history_;
 };
