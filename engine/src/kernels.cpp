@@ -1,7 +1,8 @@
 // The per-step hot loops: sphere–sphere pair kernel, the gather, walls, integration.
-// Each is an orphaned `omp for` (a worksharing loop with its implied barrier), run inside the
-// one parallel region that Simulation::step opens: a fork/join costs several microseconds on
-// these cores, a barrier about one.
+// Each runs inside one of the two parallel regions that Simulation::step opens (a fork/join
+// costs several microseconds on these cores, a barrier about one). Each thread works on its
+// static share of the spheres (partition.hpp) and on the pairs, wall candidates and ghosts of
+// those spheres; a barrier is placed only where a loop reads what other threads wrote.
 #include <omp.h>
 
 #include <algorithm>
@@ -9,11 +10,10 @@
 
 #include "dem/contact_law.hpp"
 #include "dem/simulation.hpp"
+#include "partition.hpp"
 
 namespace dem {
 
-// The share of the calling thread in a static partition of n items (as `omp for
-// schedule(static)` without a chunk: the first n % T threads get one more).
 std::pair<std::ptrdiff_t, std::ptrdiff_t> static_share(std::ptrdiff_t n) {
   const std::ptrdiff_t t = omp_get_thread_num(), T = omp_get_num_threads();
   const std::ptrdiff_t q = n / T, r = n % T;
@@ -134,7 +134,6 @@ void pair_loop(const ParticleStore& p, PairList& pl, double dt, const CoefTable&
       tjz[k] = -arm_j * cz;
     }
   }
-#pragma omp barrier
 }
 
 template <bool F, bool R, bool D>
@@ -226,7 +225,6 @@ void wall_kernel_impl(Simulation& s) {
   for (std::size_t w = 0; w < s.walls.size(); ++w)
     wall_loop<F, R, D>(s.p_, wc, s.walls[w], wc.wall_begin[w], wc.wall_begin[w + 1], s.coef_table_,
                        s.params.dt);
-#pragma omp barrier
 }
 
 namespace {
@@ -271,7 +269,7 @@ void Simulation::wall_totals() {
   // Each wall sums its own entries in order: the same totals whatever the thread count.
   const WallContactList& wc = wall_contacts_;
   const std::ptrdiff_t nw = static_cast<std::ptrdiff_t>(walls.size());
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
   for (std::ptrdiff_t w = 0; w < nw; ++w) {
     PlanarWall& wl = walls[w];
     Vec3 force = Vec3::Zero(), torque = Vec3::Zero();
@@ -294,7 +292,6 @@ void Simulation::wall_totals() {
 
 void Simulation::gather_forces() {
   const std::ptrdiff_t nr = static_cast<std::ptrdiff_t>(p_.n_real);
-  const std::ptrdiff_t nt = static_cast<std::ptrdiff_t>(p_.total());
   const PairList& pl = pairs_;
   const bool torques = features_.friction && features_.rotation;
   auto j_side = [&](std::ptrdiff_t q, double* f, double* t) {
@@ -310,11 +307,14 @@ void Simulation::gather_forces() {
       }
     }
   };
-  if (p_.n_ghost > 0) {
+  // Each thread gathers its own share of the spheres, and first the ghosts of those spheres
+  // (listed by owner), so the sphere loop needs no barrier after the ghost loop.
+  const auto [own_a, own_b] = static_share(nr);
+  const bool has_ghosts = p_.n_ghost > 0;
+  if (has_ghosts) {
     const ImageGroup& g = ghosts_->images();
     // Ghost totals, rotated back into the owner's frame: R(-k) f.
-#pragma omp for schedule(static)
-    for (std::ptrdiff_t q = nr; q < nt; ++q) {
+    for (std::ptrdiff_t q = nr + ghost_begin_[own_a]; q < nr + ghost_begin_[own_b]; ++q) {
       double f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
       j_side(q, f, t);
       const Mat3& rb = g.rotation[g.inverse(p_.ghost_image[q - nr])];
@@ -325,12 +325,10 @@ void Simulation::gather_forces() {
       p_.ty[q] = rb(1, 0) * t[0] + rb(1, 1) * t[1] + rb(1, 2) * t[2];
       p_.tz[q] = rb(2, 0) * t[0] + rb(2, 1) * t[1] + rb(2, 2) * t[2];
     }
+    mark_phase(Phase::Periodic);
   }
-  if (p_.n_ghost > 0) mark_phase(Phase::Periodic);
-  const bool has_ghosts = p_.n_ghost > 0;
   const WallContactList& wc = wall_contacts_;
-#pragma omp for schedule(static)
-  for (std::ptrdiff_t q = 0; q < nr; ++q) {
+  for (std::ptrdiff_t q = own_a; q < own_b; ++q) {
     double f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
     for (std::int32_t k = pl.i_begin[q]; k < pl.i_begin[q + 1]; ++k) {
       f[0] += pl.fx[k];
@@ -344,8 +342,7 @@ void Simulation::gather_forces() {
     }
     j_side(q, f, t);
     if (has_ghosts) {
-      for (std::int32_t m = ghost_begin_[q]; m < ghost_begin_[q + 1]; ++m) {
-        const std::int32_t gq = ghost_list_[m];
+      for (std::ptrdiff_t gq = nr + ghost_begin_[q]; gq < nr + ghost_begin_[q + 1]; ++gq) {
         f[0] += p_.fx[gq];
         f[1] += p_.fy[gq];
         f[2] += p_.fz[gq];
@@ -372,71 +369,114 @@ void Simulation::gather_forces() {
   }
 }
 
-void Simulation::half_kick(bool barrier) {
-  const std::ptrdiff_t nr = static_cast<std::ptrdiff_t>(p_.n_real);
-  const double h = 0.5 * params.dt;
+// The half kick of the spheres [a, b): v += h (f/m + g), w += h t/I, with Cundall's local
+// damping and global damping applied to f and t first; with Drift, then x += dt v and
+// rot += dt w, returning the largest squared displacement since the last rebuild.
+// Vectorised (`omp simd` over restrict pointers): the same operations in the same order as
+// a scalar loop, so the same bits.
+template <bool Damp, bool Drift>
+double kick_range(ParticleStore& p, const SimulationParams& params, std::ptrdiff_t a,
+                  std::ptrdiff_t b) {
+  const double h = 0.5 * params.dt, dt = params.dt;
   const double gx = params.gravity.x(), gy = params.gravity.y(), gz = params.gravity.z();
-  const double g[3] = {gx, gy, gz};
   const double ld = params.local_damping, gd = params.global_damping;
-  const bool damp = ld > 0.0 || gd > 0.0;
-  auto kick = [&](std::ptrdiff_t q) {
-    const double im = p_.inv_mass[q], ii = p_.inv_inertia[q];
-    double f[3] = {p_.fx[q], p_.fy[q], p_.fz[q]};
-    double t[3] = {p_.tx[q], p_.ty[q], p_.tz[q]};
-    if (damp) {
-      // Cundall's local damping opposes the velocity with a fraction of the unbalanced
-      // force, gravity included (with the contact force alone, a sphere resting under
-      // gravity would chatter at ld |f| dt / m: tests/test_long_run.cpp found it);
-      // global damping is a drag proportional to mass and velocity.
-      double* v[3] = {&p_.vx[q], &p_.vy[q], &p_.vz[q]};
-      double* w[3] = {&p_.wx[q], &p_.wy[q], &p_.wz[q]};
+  double* __restrict vx = p.vx.data();
+  double* __restrict vy = p.vy.data();
+  double* __restrict vz = p.vz.data();
+  double* __restrict wx = p.wx.data();
+  double* __restrict wy = p.wy.data();
+  double* __restrict wz = p.wz.data();
+  double* __restrict x = p.x.data();
+  double* __restrict y = p.y.data();
+  double* __restrict z = p.z.data();
+  double* __restrict rx = p.rotx.data();
+  double* __restrict ry = p.roty.data();
+  double* __restrict rz = p.rotz.data();
+  const double* __restrict fx = p.fx.data();
+  const double* __restrict fy = p.fy.data();
+  const double* __restrict fz = p.fz.data();
+  const double* __restrict tx = p.tx.data();
+  const double* __restrict ty = p.ty.data();
+  const double* __restrict tz = p.tz.data();
+  const double* __restrict x0 = p.x0.data();
+  const double* __restrict y0 = p.y0.data();
+  const double* __restrict z0 = p.z0.data();
+  const double* __restrict inv_m = p.inv_mass.data();
+  const double* __restrict inv_i = p.inv_inertia.data();
+  const std::uint8_t* __restrict flags = p.flags.data();
+  // Cundall's local damping opposes the velocity with a fraction of the unbalanced force,
+  // gravity included (with the contact force alone, a sphere resting under gravity would
+  // chatter at ld |f| dt / m: tests/test_long_run.cpp found it); global damping is a drag
+  // proportional to mass and velocity.
+  auto damped = [&](double f, double m_g, double v, double m) {
+    const double net = f + m_g;
+    return f - (ld * std::abs(net) * double((v > 0) - (v < 0)) + gd * m * v);
+  };
+  double max_d2 = 0.0;
+#pragma omp simd reduction(max : max_d2)
+  for (std::ptrdiff_t q = a; q < b; ++q) {
+    const double im = inv_m[q], ii = inv_i[q];
+    double f0 = fx[q], f1 = fy[q], f2 = fz[q];
+    double t0 = tx[q], t1 = ty[q], t2 = tz[q];
+    if constexpr (Damp) {
       const double m = im > 0.0 ? 1.0 / im : 0.0;
       const double iner = ii > 0.0 ? 1.0 / ii : 0.0;
-      for (int d = 0; d < 3; ++d) {
-        const double net = f[d] + m * g[d];
-        f[d] -= ld * std::abs(net) * ((*v[d] > 0) - (*v[d] < 0)) + gd * m * *v[d];
-        t[d] -= ld * std::abs(t[d]) * ((*w[d] > 0) - (*w[d] < 0)) + gd * iner * *w[d];
-      }
+      f0 = damped(f0, m * gx, vx[q], m);
+      f1 = damped(f1, m * gy, vy[q], m);
+      f2 = damped(f2, m * gz, vz[q], m);
+      t0 = damped(t0, 0.0, wx[q], iner);
+      t1 = damped(t1, 0.0, wy[q], iner);
+      t2 = damped(t2, 0.0, wz[q], iner);
     }
-    if (im > 0.0) {
-      p_.vx[q] += h * (f[0] * im + gx);
-      p_.vy[q] += h * (f[1] * im + gy);
-      p_.vz[q] += h * (f[2] * im + gz);
+    const bool moves = im > 0.0, on_axis = flags[q] & kOnAxis;
+    double u0 = moves ? vx[q] + h * (f0 * im + gx) : vx[q];
+    double u1 = moves ? vy[q] + h * (f1 * im + gy) : vy[q];
+    const double u2 = moves ? vz[q] + h * (f2 * im + gz) : vz[q];
+    u0 = on_axis ? 0.0 : u0;
+    u1 = on_axis ? 0.0 : u1;
+    const double s0 = wx[q] + h * t0 * ii, s1 = wy[q] + h * t1 * ii, s2 = wz[q] + h * t2 * ii;
+    vx[q] = u0;
+    vy[q] = u1;
+    vz[q] = u2;
+    wx[q] = s0;
+    wy[q] = s1;
+    wz[q] = s2;
+    if constexpr (Drift) {
+      const double xn = x[q] + dt * u0, yn = y[q] + dt * u1, zn = z[q] + dt * u2;
+      x[q] = xn;
+      y[q] = yn;
+      z[q] = zn;
+      rx[q] += dt * s0;
+      ry[q] += dt * s1;
+      rz[q] += dt * s2;
+      const double dx = xn - x0[q], dy = yn - y0[q], dz = zn - z0[q];
+      const double d2 = dx * dx + dy * dy + dz * dz;
+      max_d2 = d2 > max_d2 ? d2 : max_d2;
     }
-    if (p_.flags[q] & kOnAxis) p_.vx[q] = p_.vy[q] = 0.0;
-    p_.wx[q] += h * t[0] * ii;
-    p_.wy[q] += h * t[1] * ii;
-    p_.wz[q] += h * t[2] * ii;
-  };
+  }
+  return max_d2;
+}
+
+template <bool Drift>
+double kick_share(ParticleStore& p, const SimulationParams& params) {
+  const auto [a, b] = static_share(static_cast<std::ptrdiff_t>(p.n_real));
+  return params.local_damping > 0.0 || params.global_damping > 0.0
+             ? kick_range<true, Drift>(p, params, a, b)
+             : kick_range<false, Drift>(p, params, a, b);
+}
+
+void Simulation::half_kick(bool barrier) {
+  kick_share<false>(p_, params);
   if (barrier) {
-#pragma omp for schedule(static)
-    for (std::ptrdiff_t q = 0; q < nr; ++q) kick(q);
-  } else {
-#pragma omp for schedule(static) nowait
-    for (std::ptrdiff_t q = 0; q < nr; ++q) kick(q);
+#pragma omp barrier
   }
 }
 
 void Simulation::kick_drift() {
-  half_kick(/*barrier=*/false);
-  const std::ptrdiff_t nr = static_cast<std::ptrdiff_t>(p_.n_real);
-  const double dt = params.dt;
-  double max_d2 = 0.0;
-  // The same static partition as half_kick, so a thread drifts the particles it kicked.
-#pragma omp for schedule(static)
-  for (std::ptrdiff_t q = 0; q < nr; ++q) {
-    p_.x[q] += dt * p_.vx[q];
-    p_.y[q] += dt * p_.vy[q];
-    p_.z[q] += dt * p_.vz[q];
-    p_.rotx[q] += dt * p_.wx[q];
-    p_.roty[q] += dt * p_.wy[q];
-    p_.rotz[q] += dt * p_.wz[q];
-    const double dx = p_.x[q] - p_.x0[q], dy = p_.y[q] - p_.y0[q], dz = p_.z[q] - p_.z0[q];
-    const double d2 = dx * dx + dy * dy + dz * dz;
-    max_d2 = d2 > max_d2 ? d2 : max_d2;
-  }
+  // One pass over the calling thread's share: kick, then drift. No barrier: the loops after it
+  // in the same region (the ghost refresh) read only this thread's spheres.
   // Per-thread maxima; the largest is exact whatever the partition.
-  thread_max_[omp_get_thread_num() * kPad] = max_d2;
+  thread_max_[omp_get_thread_num() * kPad] = kick_share<true>(p_, params);
 }
 
 }  // namespace dem

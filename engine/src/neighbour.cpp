@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "dem/simulation.hpp"
+#include "partition.hpp"
 
 namespace dem {
 
@@ -163,13 +164,14 @@ void Simulation::rebuild() {
 
   // 4. Ghosts: rotated copies within the interaction range of the domain.
   ghost_begin_.assign(nr + 1, 0);
-  ghost_list_.clear();
   if (ghosts_) {
     std::vector<std::pair<std::int32_t, std::int32_t>> list;
     ghosts_->list_ghosts(p, cutoff, list);
     p.resize_ghosts(list.size());
     for (std::size_t g = 0; g < list.size(); ++g) {
       const std::int32_t o = list[g].first;
+      if (g > 0 && o < list[g - 1].first)
+        throw std::logic_error("GhostSource::list_ghosts: ghosts not listed by owner");
       const std::size_t q = nr + g;
       p.ghost_owner[g] = o;
       p.ghost_image[g] = list[g].second;
@@ -180,7 +182,6 @@ void Simulation::rebuild() {
       p.id[q] = p.id[o];
       p.flags[q] = p.flags[o];
       ++ghost_begin_[o + 1];
-      ghost_list_.push_back(std::int32_t(q));
     }
     for (std::size_t q = 0; q < nr; ++q) ghost_begin_[q + 1] += ghost_begin_[q];
 #pragma omp parallel num_threads(team_size())
@@ -332,30 +333,44 @@ void Simulation::rebuild() {
   counters_.last_rebuild_step = counters_.step;
 }
 
-void Simulation::refresh_ghosts(bool barrier) {
+void Simulation::refresh_ghosts() {
   if (p_.n_ghost == 0) return;
-  const ImageGroup& g = ghosts_->images();
-  const std::size_t nr = p_.n_real;
-  auto rot = [](const Mat3& r, double a, double b, double c, double& u, double& v, double& w) {
-    u = r(0, 0) * a + r(0, 1) * b + r(0, 2) * c;
-    v = r(1, 0) * a + r(1, 1) * b + r(1, 2) * c;
-    w = r(2, 0) * a + r(2, 1) * b + r(2, 2) * c;
-  };
-  auto refresh = [&](std::ptrdiff_t gq) {
-    const std::size_t q = nr + gq;
-    const std::int32_t o = p_.ghost_owner[gq];
-    const Mat3& r = g.rotation[p_.ghost_image[gq]];
-    rot(r, p_.x[o], p_.y[o], p_.z[o], p_.x[q], p_.y[q], p_.z[q]);
-    rot(r, p_.vx[o], p_.vy[o], p_.vz[o], p_.vx[q], p_.vy[q], p_.vz[q]);
-    rot(r, p_.wx[o], p_.wy[o], p_.wz[o], p_.wx[q], p_.wy[q], p_.wz[q]);
-  };
-  const std::ptrdiff_t ng = static_cast<std::ptrdiff_t>(p_.n_ghost);
-  if (barrier) {
-#pragma omp for schedule(static)
-    for (std::ptrdiff_t gq = 0; gq < ng; ++gq) refresh(gq);
-  } else {
-#pragma omp for schedule(static) nowait
-    for (std::ptrdiff_t gq = 0; gq < ng; ++gq) refresh(gq);
+  // The ghosts of the calling thread's share of the spheres: ghosts are listed by owner, so
+  // they are one range. Vectorised: the rotations' entries are gathered per ghost from the
+  // image table (Eigen's column-major 3 x 3 blocks, r(i, j) at 3 j + i).
+  const auto [a, b] = static_share(static_cast<std::ptrdiff_t>(p_.n_real));
+  const std::ptrdiff_t nr = static_cast<std::ptrdiff_t>(p_.n_real);
+  const double* __restrict rot = ghosts_->images().rotation.front().data();
+  const std::int32_t* __restrict owner = p_.ghost_owner.data();
+  const std::int32_t* __restrict image = p_.ghost_image.data();
+  double* __restrict x = p_.x.data();
+  double* __restrict y = p_.y.data();
+  double* __restrict z = p_.z.data();
+  double* __restrict vx = p_.vx.data();
+  double* __restrict vy = p_.vy.data();
+  double* __restrict vz = p_.vz.data();
+  double* __restrict wx = p_.wx.data();
+  double* __restrict wy = p_.wy.data();
+  double* __restrict wz = p_.wz.data();
+  const std::ptrdiff_t g0 = ghost_begin_[a], g1 = ghost_begin_[b];
+#pragma omp simd
+  for (std::ptrdiff_t g = g0; g < g1; ++g) {
+    const std::ptrdiff_t q = nr + g, o = owner[g];
+    const double* r = rot + 9 * image[g];
+    const double r00 = r[0], r10 = r[1], r20 = r[2], r01 = r[3], r11 = r[4], r21 = r[5];
+    const double r02 = r[6], r12 = r[7], r22 = r[8];
+    const double ax = x[o], ay = y[o], az = z[o];
+    x[q] = r00 * ax + r01 * ay + r02 * az;
+    y[q] = r10 * ax + r11 * ay + r12 * az;
+    z[q] = r20 * ax + r21 * ay + r22 * az;
+    const double bx = vx[o], by = vy[o], bz = vz[o];
+    vx[q] = r00 * bx + r01 * by + r02 * bz;
+    vy[q] = r10 * bx + r11 * by + r12 * bz;
+    vz[q] = r20 * bx + r21 * by + r22 * bz;
+    const double cx = wx[o], cy = wy[o], cz = wz[o];
+    wx[q] = r00 * cx + r01 * cy + r02 * cz;
+    wy[q] = r10 * cx + r11 * cy + r12 * cz;
+    wz[q] = r20 * cx + r21 * cy + r22 * cz;
   }
 }
 

@@ -167,15 +167,26 @@ double Simulation::largest_displacement2() const {
   return m;
 }
 
+void Simulation::sync() {
+#pragma omp barrier
+  mark_phase(Phase::Wait);
+}
+
 void Simulation::forces_in_region() {
+  // The pair and wall loops write per contact and read only kinematics: no barrier between
+  // them. The wall totals and the gather read every thread's contacts: one barrier before.
   pair_forces();
   mark_phase(Phase::Contact);
   if (!walls.empty()) {
     wall_forces();
-    wall_totals();
     mark_phase(Phase::Walls);
   }
-  gather_forces();  // marks the periodic force return and the gather
+  sync();
+  if (!walls.empty()) {
+    wall_totals();  // one thread per wall, no barrier: only the step hooks read the totals
+    mark_phase(Phase::Walls);
+  }
+  gather_forces();  // marks the periodic force return and the gather; no barrier
   mark_phase(Phase::Gather);
 }
 
@@ -219,13 +230,17 @@ void Simulation::step() {
   mark_ = PhaseTimers::clock::now();
 #pragma omp parallel num_threads(team_size())
   {
-    kick_drift();  // ends with a barrier
+    // Each thread moves its share of the spheres and then their ghosts, with no barrier in
+    // between; the closing barrier of this region is the one the pair loop needs. (A
+    // rebuild below lists and refreshes the ghosts anew.)
+    kick_drift();
     mark_phase(Phase::Integrate);
-    // The ghosts follow their owners here, so that the closing barrier of this region is
-    // the one the pair loop needs; a rebuild below lists and refreshes them anew.
-    if (p_.n_ghost > 0) refresh_ghosts(/*barrier=*/false);
+    if (p_.n_ghost > 0) {
+      refresh_ghosts();
+      mark_phase(Phase::Periodic);
+    }
   }
-  if (p_.n_ghost > 0) mark_phase(Phase::Periodic);
+  mark_phase(Phase::Wait);  // the closing barrier
   const double max_d2 = largest_displacement2();
   for (auto& w : walls) {
     w.point += params.dt * w.velocity;
@@ -243,8 +258,11 @@ void Simulation::step() {
   mark_ = PhaseTimers::clock::now();
 #pragma omp parallel num_threads(team_size())
   {
-    forces_in_region();  // ends with a barrier (the gather)
+    // The gather and the half kick work on the same share of the spheres: no barrier between
+    // them unless force contributors run in between.
+    forces_in_region();
     if (!contributors_.empty()) {
+      sync();
 #pragma omp master
       {
         try {
@@ -259,15 +277,19 @@ void Simulation::step() {
       }
 #pragma omp barrier
       if (!failure) {
-        for (auto& c : contributors_) c->add_forces_shared(*this);  // each ends with a barrier
-        mark_phase(contributors_.back()->phase());
+        for (auto& c : contributors_) {
+          c->add_forces_shared(*this);
+          mark_phase(c->phase());
+          sync();
+        }
       }
     }
     if (!failure) {
-      half_kick();
+      half_kick(/*barrier=*/false);
       mark_phase(Phase::Integrate);
     }
   }
+  mark_phase(Phase::Wait);  // the closing barrier
   if (failure) std::rethrow_exception(failure);
   ++counters_.step;
   counters_.time += params.dt;

@@ -76,7 +76,7 @@ std::size_t Simulation::memory_bytes() const {
   particle_state(c, self.p_);
   pair_state(c, self.pairs_);
   wall_contact_state(c, self.wall_contacts_);
-  c(ghost_begin_, ghost_list_);
+  c(ghost_begin_);
   return c.bytes;
 }
 
@@ -88,7 +88,7 @@ void Simulation::core_state(A& ar) {
   for (PlanarWall& w : walls) wall_state(ar, w);
   ar(params.dt, params.skin, params.gravity, params.local_damping, params.global_damping);
   ar(counters_.step, counters_.time, counters_.rebuilds, counters_.last_rebuild_step);
-  ar(rebuild_requested_, max_disp2_, ghost_begin_, ghost_list_);
+  ar(rebuild_requested_, max_disp2_, ghost_begin_);
 }
 
 void Simulation::save_state(cereal::BinaryOutputArchive& ar) const {

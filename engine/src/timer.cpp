@@ -22,6 +22,8 @@ std::string_view phase_name(Phase p) {
       return "controllers";
     case Phase::Output:
       return "output";
+    case Phase::Wait:
+      return "barrier waits";
     case Phase::Count:
       break;
   }

@@ -254,7 +254,7 @@ void Membrane::add_forces_shared(Simulation& sim) {
   // Pressure times cell area, radially inwards through the centre (Fig. 3).
   ParticleStore& p = sim.particles();
   const std::ptrdiff_t n = static_cast<std::ptrdiff_t>(members_.size());
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait
   for (std::ptrdiff_t m = 0; m < n; ++m) {
     const std::int32_t q = members_[m];
     const double rho = std::hypot(p.x[q], p.y[q]);

@@ -152,6 +152,8 @@ void write_summary(const std::string& path, const Scene& scene, const RunResult&
   std::fprintf(f, "  \"time_s\": %.10e,\n", sim.counters().time);
   std::fprintf(f, "  \"dt_s\": %.10e,\n", sim.params.dt);
   std::fprintf(f, "  \"particles\": %zu,\n", sim.particles().size());
+  std::fprintf(f, "  \"ghost_particles\": %zu,\n", sim.particles().n_ghost);
+  std::fprintf(f, "  \"pairs\": %zu,\n", sim.pairs().size());
   std::fprintf(f, "  \"threads\": %d,\n", threads);
   std::fprintf(f, "  \"wall_seconds\": %.6f,\n", r.wall_seconds);
   std::fprintf(f, "  \"particle_steps_per_second\": %.6e,\n", r.particle_steps_per_second);

@@ -48,7 +48,8 @@ class ForceContributor : public Stateful {
   /// Serial part (checks, updates): one thread runs it while the others wait.
   virtual void add_forces(Simulation& sim) = 0;
   /// Then every thread of the force region runs this, for loops shared out with an orphaned
-  /// `#pragma omp for` (each ends with its barrier); the same bits for any thread count.
+  /// `#pragma omp for nowait` or over the thread's share of the spheres; the engine puts a
+  /// barrier after it. The same bits for any thread count.
   virtual void add_forces_shared(Simulation& /*sim*/) {}
   virtual Phase phase() const { return Phase::Membrane; }
 };
@@ -182,16 +183,20 @@ class Simulation {
  private:
   void compute_masses();
   void choose_kernel();
-  void refresh_ghosts(bool barrier = true);
+  /// The ghosts of the calling thread's share of the spheres follow their owners; no barrier.
+  void refresh_ghosts();
   void pair_forces();
   void gather_forces();
   void wall_forces();
   void wall_totals();
   // Inside a parallel region (orphaned worksharing loops):
   void half_kick(bool barrier = true);
-  void kick_drift();  // leaves each thread's largest squared displacement in thread_max_
+  /// Half kick and drift of the calling thread's share, no barrier; leaves the thread's
+  /// largest squared displacement since the rebuild in thread_max_.
+  void kick_drift();
   void forces_in_region();
   void mark_phase(Phase p);  // master: adds the time since the last mark to phase p
+  void sync();               // a barrier; the master's wait at it is charged to Phase::Wait
   double largest_displacement2() const;
   int team_size() const;
   bool need_rebuild(double max_disp2) const;
@@ -216,8 +221,8 @@ class Simulation {
   PhaseTimers::clock::time_point mark_;
   std::vector<ContactCoef> coef_;          // per material pair, row-major
   CoefTable coef_table_;                   // the same as a struct of arrays, for the pair loop
-  std::vector<std::int32_t> ghost_begin_;  // ghosts of real p: [ghost_begin_[p], ghost_begin_[p+1])
-  std::vector<std::int32_t> ghost_list_;   // ghost indices grouped by owner
+  // The ghosts of real p, listed by owner: indices n_real + [ghost_begin_[p], ghost_begin_[p+1]).
+  std::vector<std::int32_t> ghost_begin_;
   using PairKernel = void (*)(Simulation&);
   PairKernel pair_kernel_ = nullptr;
   template <bool F, bool R, bool D>

@@ -16,6 +16,7 @@ enum class Phase : int {
   Integrate,  // velocity Verlet
   Control,    // platen controllers
   Output,     // time series, dumps, checks
+  Wait,       // the master thread waiting at a barrier for the others (load imbalance)
   Count
 };
 
