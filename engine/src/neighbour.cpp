@@ -189,7 +189,7 @@ void Simulation::rebuild() {
   } else {
     p.resize_ghosts(0);
   }
-  const std::size_t nt = p.total();
+  std::size_t nt = p.total();  // lowered in 5b
 
   // 5. Cell-linked lists over real particles and ghosts; pairs found from the real side.
   CellGrid g = make_grid(p, cutoff, nt);
@@ -245,6 +245,31 @@ void Simulation::rebuild() {
       pairs_.j[at++] = j;
     });
     std::sort(pairs_.j.begin() + pairs_.i_begin[i], pairs_.j.begin() + pairs_.i_begin[i + 1]);
+  }
+
+  // 5b. Drop the ghosts that are in no pair: within the cutoff of the domain, but with no real
+  // sphere within r_i + r_j + skin on the side that keeps the pair (each crossing contact is
+  // kept once, from the sphere of lower id). They cannot touch before the next rebuild, so
+  // nothing needs their kinematics or returns their forces. Ghosts stay listed by owner.
+  if (p.n_ghost > 0) {
+    std::vector<char> used(p.n_ghost, 0);
+    for (std::size_t k = 0; k < np; ++k)
+      if (std::size_t(pairs_.j[k]) >= nr) used[pairs_.j[k] - nr] = 1;
+    std::vector<std::int32_t> new_index(p.n_ghost, -1);
+    std::int32_t kept = 0;
+    for (std::size_t g = 0; g < p.n_ghost; ++g)
+      if (used[g]) new_index[g] = kept++;
+    if (std::size_t(kept) < p.n_ghost) {
+      // A monotone map: each sphere's pairs stay sorted by j.
+      for (std::size_t k = 0; k < np; ++k)
+        if (std::size_t(pairs_.j[k]) >= nr)
+          pairs_.j[k] = std::int32_t(nr) + new_index[pairs_.j[k] - nr];
+      p.keep_ghosts(used);
+      ghost_begin_.assign(nr + 1, 0);
+      for (std::size_t g = 0; g < p.n_ghost; ++g) ++ghost_begin_[p.ghost_owner[g] + 1];
+      for (std::size_t q = 0; q < nr; ++q) ghost_begin_[q + 1] += ghost_begin_[q];
+      nt = p.total();
+    }
   }
 
   // 6. History merge by key: one sorted table, a binary search per new pair.

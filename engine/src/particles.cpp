@@ -42,6 +42,21 @@ void ParticleStore::resize_ghosts(std::size_t ng) {
   ghost_image.resize(ng);
 }
 
+void ParticleStore::keep_ghosts(const std::vector<char>& keep) {
+  assert(keep.size() == n_ghost);
+  std::size_t to = 0;
+  for (std::size_t g = 0; g < n_ghost; ++g) {
+    if (!keep[g]) continue;
+    if (to != g) {
+      for_each_full_array(*this, [&](auto& a) { a[n_real + to] = a[n_real + g]; });
+      ghost_owner[to] = ghost_owner[g];
+      ghost_image[to] = ghost_image[g];
+    }
+    ++to;
+  }
+  resize_ghosts(to);
+}
+
 void ParticleStore::permute(const std::vector<std::int32_t>& perm) {
   assert(perm.size() == n_real);
   for_each_full_array(*this, [&](auto& a) { permute_array(a, perm, n_real); });

@@ -52,6 +52,8 @@ struct ParticleStore {
   void resize_real(std::size_t n);
   /// Resize the ghost part; real entries are kept.
   void resize_ghosts(std::size_t ng);
+  /// Keeps the ghosts g with keep[g], in their order, and drops the others.
+  void keep_ghosts(const std::vector<char>& keep);
   /// Apply a permutation to the real particles: new index k holds old index perm[k].
   void permute(const std::vector<std::int32_t>& perm);
 };
