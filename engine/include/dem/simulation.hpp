@@ -219,8 +219,8 @@ class Simulation {
   static constexpr int kPad = 8;  // one cache line per thread
   std::vector<double> thread_max_;
   PhaseTimers::clock::time_point mark_;
-  std::vector<ContactCoef> coef_;          // per material pair, row-major
-  CoefTable coef_table_;                   // the same as a struct of arrays, for the pair loop
+  std::vector<ContactCoef> coef_;  // per material pair, row-major
+  CoefTable coef_table_;           // the same as a struct of arrays, for the pair loop
   // The ghosts of real p, listed by owner: indices n_real + [ghost_begin_[p], ghost_begin_[p+1]).
   std::vector<std::int32_t> ghost_begin_;
   using PairKernel = void (*)(Simulation&);
