@@ -247,6 +247,39 @@ TEST(Wedge, CrossingBackAndForthConservesEnergyAndAngularMomentum) {
   }
 }
 
+// The rebuild keeps only the ghosts that are in a pair (a ghost in none cannot touch before
+// the next rebuild), still listed by owner; the forces are checked against the full
+// cylinder by WedgeEquivalence.
+TEST(Wedge, KeepsExactlyTheGhostsThatAreInAPair) {
+  Pair p;
+  build(p, 4, false, 0.0);
+  std::uint64_t rebuilds = 0;
+  for (int step = 0; step < 3000 && p.wedge.counters().rebuilds < 4; ++step) {
+    p.wedge.step();
+    if (p.wedge.counters().rebuilds == rebuilds) continue;
+    rebuilds = p.wedge.counters().rebuilds;
+    const auto& ps = p.wedge.particles();
+    ASSERT_GT(ps.n_ghost, 0u);
+    std::vector<int> in_pairs(ps.n_ghost, 0);
+    const auto& pl = p.wedge.pairs();
+    for (std::size_t k = 0; k < pl.size(); ++k)
+      if (std::size_t(pl.j[k]) >= ps.n_real) ++in_pairs[pl.j[k] - ps.n_real];
+    for (std::size_t g = 0; g < ps.n_ghost; ++g) {
+      EXPECT_GT(in_pairs[g], 0) << "ghost " << g << " is in no pair";
+      if (g > 0) {
+        EXPECT_LE(ps.ghost_owner[g - 1], ps.ghost_owner[g]) << "ghost " << g;
+      }
+    }
+    // Fewer than the wedge lists within the cutoff: some were dropped.
+    double r_max = 0;
+    for (std::size_t q = 0; q < ps.n_real; ++q) r_max = std::max(r_max, ps.radius[q]);
+    std::vector<std::pair<std::int32_t, std::int32_t>> listed;
+    PeriodicWedge(4).list_ghosts(ps, 2 * r_max + p.wedge.params.skin, listed);
+    EXPECT_LT(ps.n_ghost, listed.size());
+  }
+  EXPECT_GE(rebuilds, 2u);
+}
+
 TEST(Wedge, BitIdenticalAcrossThreadCounts) {
   dem::test::expect_same_bits_across_threads([] {
     Pair p;

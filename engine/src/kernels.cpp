@@ -14,13 +14,6 @@
 
 namespace dem {
 
-std::pair<std::ptrdiff_t, std::ptrdiff_t> static_share(std::ptrdiff_t n) {
-  const std::ptrdiff_t t = omp_get_thread_num(), T = omp_get_num_threads();
-  const std::ptrdiff_t q = n / T, r = n % T;
-  const std::ptrdiff_t begin = t * q + std::min(t, r);
-  return {begin, begin + q + (t < r ? 1 : 0)};
-}
-
 // The pairs whose first sphere is in the calling thread's static share of the spheres.
 std::pair<std::ptrdiff_t, std::ptrdiff_t> own_pair_range(const PairList& pl, std::size_t nr) {
   const auto [a, b] = static_share(std::ptrdiff_t(nr));
@@ -75,8 +68,8 @@ void pair_loop(const ParticleStore& p, PairList& pl, double dt, const CoefTable&
   const double* __restrict cmu = t.mu.data();
   const double kn0 = t.kn[0], kt0 = t.kt[0], cn0 = t.cn[0], ct0 = t.ct[0], mu0 = t.mu[0];
 
-  // Each thread takes the pairs of the spheres it owns in the per-sphere loops (the static
-  // partition of omp for): the kinematics it reads were written by its own core.
+  // Each thread takes the pairs of its share of the spheres (partition.hpp): the kinematics
+  // it reads were written by its own core.
   // (Plain variables, not a structured binding: clang cannot name those in an OpenMP loop.)
   const auto own_range = own_pair_range(pl, p.n_real);
   const std::ptrdiff_t k_begin = own_range.first, k_end = own_range.second;
@@ -465,11 +458,8 @@ double kick_share(ParticleStore& p, const SimulationParams& params) {
              : kick_range<false, Drift>(p, params, a, b);
 }
 
-void Simulation::half_kick(bool barrier) {
+void Simulation::half_kick() {
   kick_share<false>(p_, params);
-  if (barrier) {
-#pragma omp barrier
-  }
 }
 
 void Simulation::kick_drift() {

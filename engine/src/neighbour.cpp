@@ -163,7 +163,6 @@ void Simulation::rebuild() {
   }
 
   // 4. Ghosts: rotated copies within the interaction range of the domain.
-  ghost_begin_.assign(nr + 1, 0);
   if (ghosts_) {
     std::vector<std::pair<std::int32_t, std::int32_t>> list;
     ghosts_->list_ghosts(p, cutoff, list);
@@ -181,13 +180,13 @@ void Simulation::rebuild() {
       p.material[q] = p.material[o];
       p.id[q] = p.id[o];
       p.flags[q] = p.flags[o];
-      ++ghost_begin_[o + 1];
     }
-    for (std::size_t q = 0; q < nr; ++q) ghost_begin_[q + 1] += ghost_begin_[q];
+    index_ghosts_by_owner();
 #pragma omp parallel num_threads(team_size())
     refresh_ghosts();
   } else {
     p.resize_ghosts(0);
+    index_ghosts_by_owner();
   }
   std::size_t nt = p.total();  // lowered in 5b
 
@@ -265,9 +264,7 @@ void Simulation::rebuild() {
         if (std::size_t(pairs_.j[k]) >= nr)
           pairs_.j[k] = std::int32_t(nr) + new_index[pairs_.j[k] - nr];
       p.keep_ghosts(used);
-      ghost_begin_.assign(nr + 1, 0);
-      for (std::size_t g = 0; g < p.n_ghost; ++g) ++ghost_begin_[p.ghost_owner[g] + 1];
-      for (std::size_t q = 0; q < nr; ++q) ghost_begin_[q + 1] += ghost_begin_[q];
+      index_ghosts_by_owner();
       nt = p.total();
     }
   }
@@ -356,6 +353,13 @@ void Simulation::rebuild() {
   rebuild_requested_ = false;
   ++counters_.rebuilds;
   counters_.last_rebuild_step = counters_.step;
+}
+
+void Simulation::index_ghosts_by_owner() {
+  const std::size_t nr = p_.n_real;
+  ghost_begin_.assign(nr + 1, 0);
+  for (std::size_t g = 0; g < p_.n_ghost; ++g) ++ghost_begin_[p_.ghost_owner[g] + 1];
+  for (std::size_t q = 0; q < nr; ++q) ghost_begin_[q + 1] += ghost_begin_[q];
 }
 
 void Simulation::refresh_ghosts() {

@@ -285,7 +285,7 @@ void Simulation::step() {
       }
     }
     if (!failure) {
-      half_kick(/*barrier=*/false);
+      half_kick();
       mark_phase(Phase::Integrate);
     }
   }

@@ -183,6 +183,8 @@ class Simulation {
  private:
   void compute_masses();
   void choose_kernel();
+  /// ghost_begin_ from the ghosts' owners (ghosts are listed by owner).
+  void index_ghosts_by_owner();
   /// The ghosts of the calling thread's share of the spheres follow their owners; no barrier.
   void refresh_ghosts();
   void pair_forces();
@@ -190,7 +192,7 @@ class Simulation {
   void wall_forces();
   void wall_totals();
   // Inside a parallel region (orphaned worksharing loops):
-  void half_kick(bool barrier = true);
+  void half_kick();  // the calling thread's share, no barrier
   /// Half kick and drift of the calling thread's share, no barrier; leaves the thread's
   /// largest squared displacement since the rebuild in thread_max_.
   void kick_drift();

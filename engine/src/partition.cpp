@@ -1,0 +1,16 @@
+#include "partition.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+
+namespace dem {
+
+std::pair<std::ptrdiff_t, std::ptrdiff_t> static_share(std::ptrdiff_t n) {
+  const std::ptrdiff_t t = omp_get_thread_num(), T = omp_get_num_threads();
+  const std::ptrdiff_t q = n / T, r = n % T;
+  const std::ptrdiff_t begin = t * q + std::min(t, r);
+  return {begin, begin + q + (t < r ? 1 : 0)};
+}
+
+}  // namespace dem
