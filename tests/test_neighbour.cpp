@@ -1,11 +1,16 @@
 // Neighbour search against brute force on random polydisperse packings (radius ratio 3),
 // through many rebuilds and reorderings; contact history kept across both.
 #include <gtest/gtest.h>
+#include <omp.h>
 
+#include <algorithm>
 #include <map>
 #include <set>
+#include <sstream>
+#include <string>
 
 #include "dem/simulation.hpp"
+#include "dem/state_io.hpp"
 #include "test_support.hpp"
 
 using namespace dem;
@@ -104,4 +109,81 @@ TEST(Neighbour, HistorySurvivesRebuildsAndReordering) {
     ++compared;
   }
   EXPECT_GT(compared, 50);
+}
+
+namespace {
+
+// The thread of a team of T whose static share of n items holds q (partition.hpp's split,
+// written out again here so that the test does not share the engine's code).
+int holder(std::size_t q, std::size_t n, int T) {
+  for (int t = 0; t < T; ++t) {
+    const std::size_t a = (n / T) * t + std::min<std::size_t>(t, n % T);
+    const std::size_t b = a + n / T + (std::size_t(t) < n % T ? 1 : 0);
+    if (q >= a && q < b) return t;
+  }
+  return -1;
+}
+
+std::string checkpoint_bytes(int threads, int steps) {
+  omp_set_num_threads(threads);
+  Simulation s;
+  make_scene(s, 0.0004, 1, 0.5);
+  s.params.min_particles_per_thread = 1;
+  s.run(steps);
+  std::ostringstream os;
+  {
+    cereal::BinaryOutputArchive ar(os);
+    s.save_state(ar);
+  }
+  omp_set_num_threads(omp_get_num_procs());
+  return os.str();
+}
+
+}  // namespace
+
+// With two threads, a pair whose second sphere is written by the other thread reads that
+// sphere's copy in the thread halo; every other pair reads the sphere itself. The copies hold
+// the positions of this step, are grouped by the thread that writes them, and are left out
+// of checkpoints (which are then the same at 1 and 2 threads).
+TEST(Neighbour, ThreadHaloCopiesWhatTheOtherThreadWrites) {
+  if (omp_get_num_procs() < 2) GTEST_SKIP() << "needs two processors";
+  omp_set_num_threads(2);
+  Simulation s;
+  make_scene(s, 0.0004, 1, 0.5);
+  s.params.min_particles_per_thread = 1;
+  s.run(300);
+  ASSERT_GT(s.counters().rebuilds, 1u);
+  const ParticleStore& p = s.particles();
+  const PairList& pl = s.pairs();
+  const std::size_t nr = p.n_real, nt = p.total();
+  ASSERT_GT(p.n_halo, 0u);
+  ASSERT_EQ(pl.j_read.size(), pl.size());
+  auto writer = [&](std::size_t q) { return holder(q < nr ? q : p.ghost_owner[q - nr], nr, 2); };
+  std::size_t crossing = 0;
+  for (std::size_t k = 0; k < pl.size(); ++k) {
+    const std::size_t i = pl.i[k], j = pl.j[k], r = pl.j_read[k];
+    if (writer(i) == writer(j)) {
+      EXPECT_EQ(r, j) << "pair " << k;
+      continue;
+    }
+    ++crossing;
+    ASSERT_GE(r, nt) << "pair " << k;
+    ASSERT_LT(r, nt + p.n_halo) << "pair " << k;
+    EXPECT_EQ(std::size_t(p.halo_source[r - nt]), j) << "pair " << k;
+  }
+  EXPECT_GT(crossing, 0u);
+  int last_writer = 0;
+  for (std::size_t h = 0; h < p.n_halo; ++h) {
+    const std::size_t src = p.halo_source[h], q = nt + h;
+    EXPECT_GE(writer(src), last_writer) << "slot " << h << ": not grouped by writer";
+    last_writer = writer(src);
+    EXPECT_EQ(p.x[q], p.x[src]);
+    EXPECT_EQ(p.y[q], p.y[src]);
+    EXPECT_EQ(p.z[q], p.z[src]);
+    EXPECT_EQ(p.radius[q], p.radius[src]);
+    EXPECT_EQ(p.inv_mass[q], p.inv_mass[src]);
+    EXPECT_EQ(p.id[q], p.id[src]);
+  }
+  omp_set_num_threads(omp_get_num_procs());
+  EXPECT_EQ(checkpoint_bytes(1, 300), checkpoint_bytes(2, 300));
 }

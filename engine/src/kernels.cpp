@@ -47,7 +47,8 @@ template <bool F, bool R, bool D, bool Multi>
 void pair_loop(const ParticleStore& p, PairList& pl, double dt, const CoefTable& t) {
   const SphereArrays a(p);
   const std::int32_t* __restrict pi = pl.i.data();
-  const std::int32_t* __restrict pj = pl.j.data();
+  // j's kinematics are read at j_read (j or its thread-halo copy: the same values).
+  const std::int32_t* __restrict pj = pl.j_read.empty() ? pl.j.data() : pl.j_read.data();
   double* __restrict sx = pl.sx.data();
   double* __restrict sy = pl.sy.data();
   double* __restrict sz = pl.sz.data();

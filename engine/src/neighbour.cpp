@@ -353,6 +353,66 @@ void Simulation::rebuild() {
   rebuild_requested_ = false;
   ++counters_.rebuilds;
   counters_.last_rebuild_step = counters_.step;
+
+  // 10. The thread halo of the new pairs.
+  build_thread_halo();
+}
+
+void Simulation::build_thread_halo() {
+  ParticleStore& p = p_;
+  p.drop_halo();
+  pairs_.j_read.clear();
+  const int team = team_size();
+  halo_team_ = team;
+  halo_begin_.assign(std::size_t(team) + 1, 0);
+  if (team == 1) return;
+  const std::ptrdiff_t nr = std::ptrdiff_t(p.n_real), nt = std::ptrdiff_t(p.total());
+  // The thread that writes each sphere's kinematics (a ghost's: its owner's thread).
+  std::vector<std::int32_t> writer(static_cast<std::size_t>(nt));
+  for (std::ptrdiff_t q = 0; q < nr; ++q) writer[q] = share_holder(q, nr, team);
+  for (std::ptrdiff_t q = nr; q < nt; ++q) writer[q] = writer[p.ghost_owner[q - nr]];
+  // A pair is read by the thread of its first sphere (the pair loop's share).
+  std::vector<char> crossing(static_cast<std::size_t>(nt), 0);
+  const std::size_t np = pairs_.size();
+  for (std::size_t k = 0; k < np; ++k)
+    if (writer[pairs_.j[k]] != writer[pairs_.i[k]]) crossing[pairs_.j[k]] = 1;
+  // Slots grouped by writer (so that no cache line has two writers), by index within.
+  std::vector<std::int32_t> sources, slot(static_cast<std::size_t>(nt), -1);
+  for (int t = 0; t < team; ++t) {
+    halo_begin_[t] = std::int32_t(sources.size());
+    for (std::ptrdiff_t q = 0; q < nt; ++q)
+      if (crossing[q] && writer[q] == t) {
+        slot[q] = std::int32_t(sources.size());
+        sources.push_back(std::int32_t(q));
+      }
+    // Pad the group to a whole number of cache lines of doubles.
+    while (sources.size() % 8 && std::int32_t(sources.size()) > halo_begin_[t])
+      sources.push_back(sources.back());
+  }
+  halo_begin_[team] = std::int32_t(sources.size());
+  // The padding repeats a group's last sphere; its slot stays the first copy.
+  const std::int32_t base = std::int32_t(nt);
+  pairs_.j_read.resize(np);
+  for (std::size_t k = 0; k < np; ++k) {
+    const std::int32_t j = pairs_.j[k];
+    pairs_.j_read[k] = writer[j] != writer[pairs_.i[k]] ? base + slot[j] : j;
+  }
+  p.set_halo(sources);
+}
+
+void Simulation::refresh_halo() {
+  if (p_.n_halo == 0) return;
+  const int t = omp_get_thread_num();
+  const std::ptrdiff_t base = std::ptrdiff_t(p_.total());
+  const std::int32_t* __restrict src = p_.halo_source.data();
+  double* const arrays[] = {p_.x.data(),  p_.y.data(),  p_.z.data(),  p_.vx.data(), p_.vy.data(),
+                            p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data()};
+  const std::ptrdiff_t h0 = halo_begin_[t], h1 = halo_begin_[t + 1];
+  for (double* a : arrays) {
+    double* __restrict v = a;
+#pragma omp simd
+    for (std::ptrdiff_t h = h0; h < h1; ++h) v[base + h] = v[src[h]];
+  }
 }
 
 void Simulation::index_ghosts_by_owner() {

@@ -28,6 +28,8 @@ void for_each_real_array(ParticleStore& p, F&& f) {
 void ParticleStore::resize_real(std::size_t n) {
   n_real = n;
   n_ghost = 0;
+  n_halo = 0;
+  halo_source.clear();
   for_each_full_array(*this, [n](auto& a) { a.resize(n); });
   for_each_real_array(*this, [n](auto& a) { a.resize(n); });
   ghost_owner.clear();
@@ -36,6 +38,8 @@ void ParticleStore::resize_real(std::size_t n) {
 
 void ParticleStore::resize_ghosts(std::size_t ng) {
   n_ghost = ng;
+  n_halo = 0;
+  halo_source.clear();
   const std::size_t t = n_real + ng;
   for_each_full_array(*this, [t](auto& a) { a.resize(t); });
   ghost_owner.resize(ng);
@@ -59,8 +63,28 @@ void ParticleStore::keep_ghosts(const std::vector<char>& keep) {
 
 void ParticleStore::permute(const std::vector<std::int32_t>& perm) {
   assert(perm.size() == n_real);
+  drop_halo();
   for_each_full_array(*this, [&](auto& a) { permute_array(a, perm, n_real); });
   for_each_real_array(*this, [&](auto& a) { permute_array(a, perm, n_real); });
+}
+
+void ParticleStore::set_halo(const std::vector<std::int32_t>& sources) {
+  drop_halo();
+  const std::size_t t = total(), nh = sources.size();
+  for_each_full_array(*this, [&](auto& a) {
+    a.resize(t + nh);
+    for (std::size_t h = 0; h < nh; ++h) a[t + h] = a[sources[h]];
+  });
+  halo_source.assign(sources.begin(), sources.end());
+  n_halo = nh;
+}
+
+void ParticleStore::drop_halo() {
+  if (n_halo == 0) return;
+  const std::size_t t = total();
+  for_each_full_array(*this, [t](auto& a) { a.resize(t); });
+  halo_source.clear();
+  n_halo = 0;
 }
 
 }  // namespace dem

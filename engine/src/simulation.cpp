@@ -13,6 +13,7 @@ namespace dem {
 
 void PairList::resize(std::size_t n) {
   for (auto* a : {&i, &j}) a->resize(n);
+  j_read.clear();
   for (auto* a : {&sx, &sy, &sz, &fx, &fy, &fz, &tix, &tiy, &tiz, &tjx, &tjy, &tjz})
     a->assign(n, 0.0);
 }
@@ -191,10 +192,13 @@ void Simulation::forces_in_region() {
 }
 
 void Simulation::run_phase(Phase ph) {
+  if (halo_team_ != team_size()) build_thread_halo();
 #pragma omp parallel num_threads(team_size())
   {
     switch (ph) {
       case Phase::Contact:
+        refresh_halo();
+#pragma omp barrier
         pair_forces();
         break;
       case Phase::Walls:
@@ -213,9 +217,14 @@ void Simulation::run_phase(Phase ph) {
 }
 
 void Simulation::compute_forces() {
+  if (halo_team_ != team_size()) build_thread_halo();
   mark_ = PhaseTimers::clock::now();
 #pragma omp parallel num_threads(team_size())
-  forces_in_region();
+  {
+    refresh_halo();  // the kinematics may have changed since the last step
+#pragma omp barrier
+    forces_in_region();
+  }
   for (auto& c : contributors_) {
     ScopedPhase sp(timers_, c->phase());
     c->add_forces(*this);
@@ -226,6 +235,7 @@ void Simulation::compute_forces() {
 
 void Simulation::step() {
   if (!initialised_) initialise();
+  if (halo_team_ != team_size()) build_thread_halo();
   thread_max_.assign(std::size_t(team_size()) * kPad, 0.0);
   mark_ = PhaseTimers::clock::now();
 #pragma omp parallel num_threads(team_size())
@@ -239,6 +249,9 @@ void Simulation::step() {
       refresh_ghosts();
       mark_phase(Phase::Periodic);
     }
+    // After the ghosts: a halo slot may copy a ghost. (A rebuild below makes a new halo.)
+    refresh_halo();
+    mark_phase(Phase::Contact);
   }
   mark_phase(Phase::Wait);  // the closing barrier
   const double max_d2 = largest_displacement2();

@@ -77,6 +77,8 @@ std::size_t Simulation::memory_bytes() const {
   pair_state(c, self.pairs_);
   wall_contact_state(c, self.wall_contacts_);
   c(ghost_begin_);
+  c(p_.halo_source);
+  c(pairs_.j_read);
   return c.bytes;
 }
 
@@ -95,7 +97,13 @@ void Simulation::save_state(cereal::BinaryOutputArchive& ar) const {
   if (!initialised_) throw std::logic_error("save_state before initialise()");
   ar(std::uint64_t(p_.n_real), std::uint64_t(walls.size()), part_names(contributors_),
      part_names(hooks_));
-  const_cast<Simulation*>(this)->core_state(ar);  // core_state only reads when saving
+  // The thread halo is not state: it is left out, so that checkpoints do not depend on the
+  // thread count, and made again.
+  auto* self = const_cast<Simulation*>(this);  // core_state only reads when saving
+  self->p_.drop_halo();
+  self->pairs_.j_read.clear();
+  self->core_state(ar);
+  self->build_thread_halo();
   for (const auto& c : contributors_) c->save_state(ar);
   for (const auto& h : hooks_) h->save_state(ar);
 }
@@ -115,6 +123,7 @@ void Simulation::load_state(cereal::BinaryInputArchive& ar) {
     throw std::runtime_error("checkpoint does not match the scene: step hooks '" + hooks +
                              "' in the checkpoint, '" + part_names(hooks_) + "' in the scene");
   core_state(ar);
+  build_thread_halo();
   for (auto& c : contributors_) c->load_state(ar);
   for (auto& h : hooks_) h->load_state(ar);
 }

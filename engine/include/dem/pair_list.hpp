@@ -15,6 +15,9 @@ namespace dem {
 
 struct PairList {
   Array<std::int32_t> i, j;  // particle indices; j >= n_real is a ghost
+  // Where the pair loop reads j's kinematics: j, or j's thread-halo copy when another thread
+  // writes j (ParticleStore::halo_source). Empty with one thread: the loop reads at j.
+  Array<std::int32_t> j_read;
   Array<double> sx, sy, sz;  // tangential spring (accumulated tangential displacement)
   Array<double> fx, fy, fz;  // force on i
   Array<double> tix, tiy, tiz, tjx, tjy, tjz;  // torque on i and on j

@@ -42,8 +42,16 @@ struct ParticleStore {
   Array<std::int32_t> ghost_owner;
   Array<std::int32_t> ghost_image;
 
+  // Thread halo: copies, at [total(), total() + n_halo), of the spheres and ghosts that one
+  // thread's pairs read while another thread writes them (Simulation::build_thread_halo).
+  // The copies are contiguous, so a step moves a few cache lines between the cores instead of
+  // one line per array and sphere. Not state: no checkpoint holds it, every resize drops it,
+  // and it is built anew after a neighbour build or a restart.
+  Array<std::int32_t> halo_source;  // halo slot h copies particle halo_source[h]
+
   std::size_t n_real = 0;
   std::size_t n_ghost = 0;
+  std::size_t n_halo = 0;
 
   std::size_t size() const { return n_real; }
   std::size_t total() const { return n_real + n_ghost; }
@@ -55,7 +63,12 @@ struct ParticleStore {
   /// Keeps the ghosts g with keep[g], in their order, and drops the others.
   void keep_ghosts(const std::vector<char>& keep);
   /// Apply a permutation to the real particles: new index k holds old index perm[k].
+  /// Drops the halo.
   void permute(const std::vector<std::int32_t>& perm);
+  /// Makes the halo: slot h (index total() + h) a copy of every field of sources[h].
+  void set_halo(const std::vector<std::int32_t>& sources);
+  /// Drops the halo (the arrays keep their capacity).
+  void drop_halo();
 };
 
 }  // namespace dem

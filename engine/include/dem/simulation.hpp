@@ -187,6 +187,12 @@ class Simulation {
   void index_ghosts_by_owner();
   /// The ghosts of the calling thread's share of the spheres follow their owners; no barrier.
   void refresh_ghosts();
+  /// The thread halo for the current team (ParticleStore::halo_source, PairList::j_read):
+  /// after a neighbour build, a restart, or a change of team size. Serial.
+  void build_thread_halo();
+  /// The calling thread copies the kinematics of the spheres and ghosts it writes into their
+  /// halo slots; no barrier (the pair loop that reads them comes after one).
+  void refresh_halo();
   void pair_forces();
   void gather_forces();
   void wall_forces();
@@ -225,6 +231,10 @@ class Simulation {
   CoefTable coef_table_;           // the same as a struct of arrays, for the pair loop
   // The ghosts of real p, listed by owner: indices n_real + [ghost_begin_[p], ghost_begin_[p+1]).
   std::vector<std::int32_t> ghost_begin_;
+  // The halo slots that thread t refreshes: [halo_begin_[t], halo_begin_[t+1]), for a team of
+  // halo_team_ threads (1: no halo).
+  std::vector<std::int32_t> halo_begin_;
+  int halo_team_ = 1;
   using PairKernel = void (*)(Simulation&);
   PairKernel pair_kernel_ = nullptr;
   template <bool F, bool R, bool D>
