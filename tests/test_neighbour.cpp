@@ -144,7 +144,8 @@ std::string checkpoint_bytes(int threads, int steps) {
 // With two threads, a pair whose second sphere is written by the other thread reads that
 // sphere's copy in the thread halo; every other pair reads the sphere itself. The copies hold
 // the positions of this step, are grouped by the thread that writes them, and are left out
-// of checkpoints (which are then the same at 1 and 2 threads).
+// of checkpoints (which are then the same at 1 and 2 threads). The other way, the other
+// thread gathers such a pair's force from its copy in the pair lists' tail.
 TEST(Neighbour, ThreadHaloCopiesWhatTheOtherThreadWrites) {
   if (omp_get_num_procs() < 2) GTEST_SKIP() << "needs two processors";
   omp_set_num_threads(2);
@@ -184,6 +185,27 @@ TEST(Neighbour, ThreadHaloCopiesWhatTheOtherThreadWrites) {
     EXPECT_EQ(p.inv_mass[q], p.inv_mass[src]);
     EXPECT_EQ(p.id[q], p.id[src]);
   }
+  // The force side: the j side of a crossing pair is gathered from its copy in the tail.
+  const std::size_t np = pl.size();
+  ASSERT_GT(pl.n_export, 0u);
+  ASSERT_EQ(pl.j_gather.size(), pl.j_index.size());
+  ASSERT_EQ(pl.fx.size(), np + pl.n_export);
+  std::size_t exported = 0;
+  for (std::size_t m = 0; m < pl.j_index.size(); ++m) {
+    const std::size_t k = pl.j_index[m], at = pl.j_gather[m];
+    if (writer(pl.i[k]) == writer(pl.j[k])) {
+      EXPECT_EQ(at, k) << "entry " << m;
+      continue;
+    }
+    ++exported;
+    ASSERT_GE(at, np) << "entry " << m;
+    ASSERT_LT(at, np + pl.n_export) << "entry " << m;
+    EXPECT_EQ(std::size_t(pl.export_source[at - np]), k) << "entry " << m;
+    EXPECT_EQ(pl.fx[at], pl.fx[k]);
+    EXPECT_EQ(pl.fz[at], pl.fz[k]);
+    EXPECT_EQ(pl.tjy[at], pl.tjy[k]);
+  }
+  EXPECT_GT(exported, 0u);
   omp_set_num_threads(omp_get_num_procs());
   EXPECT_EQ(checkpoint_bytes(1, 300), checkpoint_bytes(2, 300));
 }

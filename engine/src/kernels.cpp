@@ -288,9 +288,11 @@ void Simulation::gather_forces() {
   const std::ptrdiff_t nr = static_cast<std::ptrdiff_t>(p_.n_real);
   const PairList& pl = pairs_;
   const bool torques = features_.friction && features_.rotation;
+  // The j side reads a crossing pair's copy in the force tail (j_gather; the same values).
+  const std::int32_t* j_at = pl.j_gather.empty() ? pl.j_index.data() : pl.j_gather.data();
   auto j_side = [&](std::ptrdiff_t q, double* f, double* t) {
     for (std::int32_t m = pl.j_begin[q]; m < pl.j_begin[q + 1]; ++m) {
-      const std::int32_t k = pl.j_index[m];
+      const std::int32_t k = j_at[m];
       f[0] -= pl.fx[k];
       f[1] -= pl.fy[k];
       f[2] -= pl.fz[k];

@@ -361,43 +361,75 @@ void Simulation::rebuild() {
 void Simulation::build_thread_halo() {
   ParticleStore& p = p_;
   p.drop_halo();
-  pairs_.j_read.clear();
+  pairs_.drop_thread_halo();
   const int team = team_size();
   halo_team_ = team;
   halo_begin_.assign(std::size_t(team) + 1, 0);
+  export_begin_.assign(std::size_t(team) + 1, 0);
   if (team == 1) return;
   const std::ptrdiff_t nr = std::ptrdiff_t(p.n_real), nt = std::ptrdiff_t(p.total());
-  // The thread that writes each sphere's kinematics (a ghost's: its owner's thread).
+  // The thread that writes each sphere's kinematics and gathers its forces (a ghost's: its
+  // owner's thread). A pair is computed by the thread of its first sphere.
   std::vector<std::int32_t> writer(static_cast<std::size_t>(nt));
   for (std::ptrdiff_t q = 0; q < nr; ++q) writer[q] = share_holder(q, nr, team);
   for (std::ptrdiff_t q = nr; q < nt; ++q) writer[q] = writer[p.ghost_owner[q - nr]];
-  // A pair is read by the thread of its first sphere (the pair loop's share).
-  std::vector<char> crossing(static_cast<std::size_t>(nt), 0);
   const std::size_t np = pairs_.size();
+  auto crossing = [&](std::size_t k) { return writer[pairs_.j[k]] != writer[pairs_.i[k]]; };
+  // Appends the items of group t, then pads the group to a whole number of cache lines of
+  // doubles by repeating its last item (so that no line has two writers).
+  auto pad = [](std::vector<std::int32_t>& v, std::int32_t group_begin) {
+    while (v.size() % 8 && std::int32_t(v.size()) > group_begin) v.push_back(v.back());
+  };
+
+  // Kinematics in: a copy of each sphere that a pair of another thread reads.
+  std::vector<char> read_across(static_cast<std::size_t>(nt), 0);
   for (std::size_t k = 0; k < np; ++k)
-    if (writer[pairs_.j[k]] != writer[pairs_.i[k]]) crossing[pairs_.j[k]] = 1;
-  // Slots grouped by writer (so that no cache line has two writers), by index within.
+    if (crossing(k)) read_across[pairs_.j[k]] = 1;
   std::vector<std::int32_t> sources, slot(static_cast<std::size_t>(nt), -1);
   for (int t = 0; t < team; ++t) {
     halo_begin_[t] = std::int32_t(sources.size());
     for (std::ptrdiff_t q = 0; q < nt; ++q)
-      if (crossing[q] && writer[q] == t) {
+      if (read_across[q] && writer[q] == t) {
         slot[q] = std::int32_t(sources.size());
         sources.push_back(std::int32_t(q));
       }
-    // Pad the group to a whole number of cache lines of doubles.
-    while (sources.size() % 8 && std::int32_t(sources.size()) > halo_begin_[t])
-      sources.push_back(sources.back());
+    pad(sources, halo_begin_[t]);
   }
   halo_begin_[team] = std::int32_t(sources.size());
-  // The padding repeats a group's last sphere; its slot stays the first copy.
-  const std::int32_t base = std::int32_t(nt);
   pairs_.j_read.resize(np);
   for (std::size_t k = 0; k < np; ++k) {
     const std::int32_t j = pairs_.j[k];
-    pairs_.j_read[k] = writer[j] != writer[pairs_.i[k]] ? base + slot[j] : j;
+    pairs_.j_read[k] = crossing(k) ? std::int32_t(nt) + slot[j] : j;
   }
   p.set_halo(sources);
+
+  // Forces out: a copy of each crossing pair's force and j-torque, grouped by the thread that
+  // computes the pair (pairs are sorted by i, so by that thread), for the j side's gather.
+  std::vector<std::int32_t> exports;
+  for (int t = 0; t < team; ++t) {
+    export_begin_[t] = std::int32_t(exports.size());
+    const auto [a, b] = share_of(nr, t, team);
+    for (std::int32_t k = pairs_.i_begin[a]; k < pairs_.i_begin[b]; ++k)
+      if (crossing(std::size_t(k))) exports.push_back(k);
+    pad(exports, export_begin_[t]);
+  }
+  export_begin_[team] = std::int32_t(exports.size());
+  pairs_.set_export(exports);
+}
+
+void Simulation::export_forces() {
+  if (pairs_.n_export == 0) return;
+  const int t = omp_get_thread_num();
+  const std::ptrdiff_t base = std::ptrdiff_t(pairs_.size());
+  const std::int32_t* __restrict src = pairs_.export_source.data();
+  double* const arrays[] = {pairs_.fx.data(),  pairs_.fy.data(),  pairs_.fz.data(),
+                            pairs_.tjx.data(), pairs_.tjy.data(), pairs_.tjz.data()};
+  const std::ptrdiff_t e0 = export_begin_[t], e1 = export_begin_[t + 1];
+  for (double* a : arrays) {
+    double* __restrict v = a;
+#pragma omp simd
+    for (std::ptrdiff_t e = e0; e < e1; ++e) v[base + e] = v[src[e]];
+  }
 }
 
 void Simulation::refresh_halo() {

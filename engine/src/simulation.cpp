@@ -12,10 +12,33 @@
 namespace dem {
 
 void PairList::resize(std::size_t n) {
+  drop_thread_halo();
   for (auto* a : {&i, &j}) a->resize(n);
-  j_read.clear();
   for (auto* a : {&sx, &sy, &sz, &fx, &fy, &fz, &tix, &tiy, &tiz, &tjx, &tjy, &tjz})
     a->assign(n, 0.0);
+}
+
+void PairList::set_export(const std::vector<std::int32_t>& sources) {
+  const std::size_t n = size();
+  for (auto* a : {&fx, &fy, &fz, &tjx, &tjy, &tjz}) a->resize(n + sources.size(), 0.0);
+  export_source.assign(sources.begin(), sources.end());
+  n_export = sources.size();
+  std::vector<std::int32_t> slot(n, -1);
+  for (std::size_t e = sources.size(); e-- > 0;) slot[sources[e]] = std::int32_t(e);
+  j_gather.resize(j_index.size());
+  for (std::size_t m = 0; m < j_index.size(); ++m) {
+    const std::int32_t k = j_index[m];
+    j_gather[m] = slot[k] >= 0 ? std::int32_t(n) + slot[k] : k;
+  }
+}
+
+void PairList::drop_thread_halo() {
+  const std::size_t n = size();
+  for (auto* a : {&fx, &fy, &fz, &tjx, &tjy, &tjz}) a->resize(n);
+  export_source.clear();
+  j_gather.clear();
+  j_read.clear();
+  n_export = 0;
 }
 
 void WallContactList::resize(std::size_t n) {
@@ -177,6 +200,7 @@ void Simulation::forces_in_region() {
   // The pair and wall loops write per contact and read only kinematics: no barrier between
   // them. The wall totals and the gather read every thread's contacts: one barrier before.
   pair_forces();
+  export_forces();
   mark_phase(Phase::Contact);
   if (!walls.empty()) {
     wall_forces();
@@ -200,6 +224,7 @@ void Simulation::run_phase(Phase ph) {
         refresh_halo();
 #pragma omp barrier
         pair_forces();
+        export_forces();
         break;
       case Phase::Walls:
         wall_forces();

@@ -79,6 +79,8 @@ std::size_t Simulation::memory_bytes() const {
   c(ghost_begin_);
   c(p_.halo_source);
   c(pairs_.j_read);
+  c(pairs_.j_gather);
+  c(pairs_.export_source);
   return c.bytes;
 }
 
@@ -101,7 +103,7 @@ void Simulation::save_state(cereal::BinaryOutputArchive& ar) const {
   // thread count, and made again.
   auto* self = const_cast<Simulation*>(this);  // core_state only reads when saving
   self->p_.drop_halo();
-  self->pairs_.j_read.clear();
+  self->pairs_.drop_thread_halo();
   self->core_state(ar);
   self->build_thread_halo();
   for (const auto& c : contributors_) c->save_state(ar);

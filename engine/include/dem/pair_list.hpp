@@ -26,8 +26,21 @@ struct PairList {
   Array<std::int32_t> j_begin;  // j_index[j_begin[p] .. j_begin[p+1]) lists pairs with j == p
   Array<std::int32_t> j_index;
 
+  // Thread halo, the force side (Simulation::build_thread_halo): the force and j-torque of a
+  // pair whose j another thread gathers are copied, after the pair loop, to a contiguous tail
+  // of fx, fy, fz, tjx, tjy, tjz at [size(), size() + n_export), and the gather reads them there
+  // (j_gather: j_index with those entries moved to the tail). Empty with one thread.
+  Array<std::int32_t> export_source;  // tail slot e copies pair export_source[e]
+  Array<std::int32_t> j_gather;
+  std::size_t n_export = 0;
+
   std::size_t size() const { return i.size(); }
   void resize(std::size_t n);
+  /// Makes the force tail (zeroed) for the pairs `sources`, and j_gather; after
+  /// drop_thread_halo (the rebuild's build_thread_halo calls both).
+  void set_export(const std::vector<std::int32_t>& sources);
+  /// Drops the force tail and the halo's read indices (j_read, j_gather).
+  void drop_thread_halo();
 };
 
 /// Sphere–wall contact candidates of all walls: the particles within reach of a wall at the

@@ -193,6 +193,9 @@ class Simulation {
   /// The calling thread copies the kinematics of the spheres and ghosts it writes into their
   /// halo slots; no barrier (the pair loop that reads them comes after one).
   void refresh_halo();
+  /// The calling thread copies the forces of its crossing pairs to the pair lists' tail for
+  /// the other thread's gather; no barrier (the gather comes after one).
+  void export_forces();
   void pair_forces();
   void gather_forces();
   void wall_forces();
@@ -235,6 +238,8 @@ class Simulation {
   // halo_team_ threads (1: no halo).
   std::vector<std::int32_t> halo_begin_;
   int halo_team_ = 1;
+  // The force-tail slots that thread t fills: [export_begin_[t], export_begin_[t+1]).
+  std::vector<std::int32_t> export_begin_;
   using PairKernel = void (*)(Simulation&);
   PairKernel pair_kernel_ = nullptr;
   template <bool F, bool R, bool D>
