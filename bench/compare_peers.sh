@@ -11,6 +11,9 @@ ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD=${1:-$ROOT/build}
 SHARED=$ROOT/../shared/bench
 LOGS=$(mkdir -p "${LOGS:-/tmp/compare-peers}" && cd "${LOGS:-/tmp/compare-peers}" && pwd)
+# The table is made from every log in LOGS: clear the runs of earlier sittings, so that a
+# configuration left out of this one does not show old figures.
+rm -rf "${LOGS:?}"/*_N*_r*
 REPS=${REPS:-3}
 SIZES=${SIZES:-"4000 16000"}
 MPIRUN="mpirun --allow-run-as-root -np 2"

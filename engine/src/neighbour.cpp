@@ -417,34 +417,36 @@ void Simulation::build_thread_halo() {
   pairs_.set_export(exports);
 }
 
-void Simulation::export_forces() {
-  if (pairs_.n_export == 0) return;
-  const int t = omp_get_thread_num();
-  const std::ptrdiff_t base = std::ptrdiff_t(pairs_.size());
-  const std::int32_t* __restrict src = pairs_.export_source.data();
-  double* const arrays[] = {pairs_.fx.data(),  pairs_.fy.data(),  pairs_.fz.data(),
-                            pairs_.tjx.data(), pairs_.tjy.data(), pairs_.tjz.data()};
-  const std::ptrdiff_t e0 = export_begin_[t], e1 = export_begin_[t + 1];
+namespace {
+// The thread halo's copy: slot e of [e0, e1), at index base + e of each array, takes the
+// value at src[e].
+template <std::size_t N>
+void copy_to_slots(double* const (&arrays)[N], std::ptrdiff_t base, const std::int32_t* src,
+                   std::ptrdiff_t e0, std::ptrdiff_t e1) {
   for (double* a : arrays) {
     double* __restrict v = a;
 #pragma omp simd
     for (std::ptrdiff_t e = e0; e < e1; ++e) v[base + e] = v[src[e]];
   }
 }
+}  // namespace
+
+void Simulation::export_forces() {
+  if (pairs_.n_export == 0) return;
+  const int t = omp_get_thread_num();
+  double* const arrays[] = {pairs_.fx.data(),  pairs_.fy.data(),  pairs_.fz.data(),
+                            pairs_.tjx.data(), pairs_.tjy.data(), pairs_.tjz.data()};
+  copy_to_slots(arrays, std::ptrdiff_t(pairs_.size()), pairs_.export_source.data(),
+                export_begin_[t], export_begin_[t + 1]);
+}
 
 void Simulation::refresh_halo() {
   if (p_.n_halo == 0) return;
   const int t = omp_get_thread_num();
-  const std::ptrdiff_t base = std::ptrdiff_t(p_.total());
-  const std::int32_t* __restrict src = p_.halo_source.data();
   double* const arrays[] = {p_.x.data(),  p_.y.data(),  p_.z.data(),  p_.vx.data(), p_.vy.data(),
                             p_.vz.data(), p_.wx.data(), p_.wy.data(), p_.wz.data()};
-  const std::ptrdiff_t h0 = halo_begin_[t], h1 = halo_begin_[t + 1];
-  for (double* a : arrays) {
-    double* __restrict v = a;
-#pragma omp simd
-    for (std::ptrdiff_t h = h0; h < h1; ++h) v[base + h] = v[src[h]];
-  }
+  copy_to_slots(arrays, std::ptrdiff_t(p_.total()), p_.halo_source.data(), halo_begin_[t],
+                halo_begin_[t + 1]);
 }
 
 void Simulation::index_ghosts_by_owner() {
