@@ -72,6 +72,7 @@ void ParticleStore::set_halo(const std::vector<std::int32_t>& sources) {
   drop_halo();
   const std::size_t t = total(), nh = sources.size();
   for_each_full_array(*this, [&](auto& a) {
+    a.reserve(t + nh);  // exactly: resize alone may double the capacity
     a.resize(t + nh);
     for (std::size_t h = 0; h < nh; ++h) a[t + h] = a[sources[h]];
   });

@@ -20,7 +20,10 @@ void PairList::resize(std::size_t n) {
 
 void PairList::set_export(const std::vector<std::int32_t>& sources) {
   const std::size_t n = size();
-  for (auto* a : {&fx, &fy, &fz, &tjx, &tjy, &tjz}) a->resize(n + sources.size(), 0.0);
+  for (auto* a : {&fx, &fy, &fz, &tjx, &tjy, &tjz}) {
+    a->reserve(n + sources.size());  // exactly: resize alone may double the capacity
+    a->resize(n + sources.size(), 0.0);
+  }
   export_source.assign(sources.begin(), sources.end());
   n_export = sources.size();
   std::vector<std::int32_t> slot(n, -1);
