@@ -371,7 +371,10 @@ void Simulation::build_thread_halo() {
   // The thread that writes each sphere's kinematics and gathers its forces (a ghost's: its
   // owner's thread). A pair is computed by the thread of its first sphere.
   std::vector<std::int32_t> writer(static_cast<std::size_t>(nt));
-  for (std::ptrdiff_t q = 0; q < nr; ++q) writer[q] = share_holder(q, nr, team);
+  for (int t = 0; t < team; ++t) {
+    const auto [a, b] = share_of(nr, t, team);
+    std::fill(writer.begin() + a, writer.begin() + b, t);
+  }
   for (std::ptrdiff_t q = nr; q < nt; ++q) writer[q] = writer[p.ghost_owner[q - nr]];
   const std::size_t np = pairs_.size();
   auto crossing = [&](std::size_t k) { return writer[pairs_.j[k]] != writer[pairs_.i[k]]; };

@@ -15,7 +15,4 @@ std::pair<std::ptrdiff_t, std::ptrdiff_t> static_share(std::ptrdiff_t n);
 /// Share [a, b) of thread t in a team of T (the same split as static_share).
 std::pair<std::ptrdiff_t, std::ptrdiff_t> share_of(std::ptrdiff_t n, int t, int T);
 
-/// The thread of a team of T whose share holds item q of n.
-int share_holder(std::ptrdiff_t q, std::ptrdiff_t n, int T);
-
 }  // namespace dem

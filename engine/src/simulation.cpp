@@ -218,8 +218,12 @@ void Simulation::forces_in_region() {
   mark_phase(Phase::Gather);
 }
 
-void Simulation::run_phase(Phase ph) {
+void Simulation::ensure_thread_halo() {
   if (halo_team_ != team_size()) build_thread_halo();
+}
+
+void Simulation::run_phase(Phase ph) {
+  ensure_thread_halo();
 #pragma omp parallel num_threads(team_size())
   {
     switch (ph) {
@@ -245,7 +249,7 @@ void Simulation::run_phase(Phase ph) {
 }
 
 void Simulation::compute_forces() {
-  if (halo_team_ != team_size()) build_thread_halo();
+  ensure_thread_halo();
   mark_ = PhaseTimers::clock::now();
 #pragma omp parallel num_threads(team_size())
   {
@@ -263,7 +267,7 @@ void Simulation::compute_forces() {
 
 void Simulation::step() {
   if (!initialised_) initialise();
-  if (halo_team_ != team_size()) build_thread_halo();
+  ensure_thread_halo();
   thread_max_.assign(std::size_t(team_size()) * kPad, 0.0);
   mark_ = PhaseTimers::clock::now();
 #pragma omp parallel num_threads(team_size())

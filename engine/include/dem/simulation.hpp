@@ -190,6 +190,8 @@ class Simulation {
   /// The thread halo for the current team (ParticleStore::halo_source, PairList::j_read):
   /// after a neighbour build, a restart, or a change of team size. Serial.
   void build_thread_halo();
+  /// build_thread_halo if the team size changed since the halo was made.
+  void ensure_thread_halo();
   /// The calling thread copies the kinematics of the spheres and ghosts it writes into their
   /// halo slots; no barrier (the pair loop that reads them comes after one).
   void refresh_halo();
