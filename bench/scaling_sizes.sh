@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Cost per particle-step against size (the performance issue, target 3): the 16k peer
-# packing replicated into 64k and 256k boxes (translated copies side by side; the walls
-# between copies removed), the 4k and 16k peer scenes as they are; each run at 1 and
+# packing replicated into 64k and 256k boxes (copies side by side, every other one mirrored;
+# the walls between copies removed), the 4k and 16k peer scenes as they are; each run at 1 and
 # 2 threads for STEPS steps; prints a table of particle-steps/s, ns per particle-step,
 # the ratio to 4k, and the memory per particle (engine arrays, summary.json) and peak RSS.
 #   STEPS=2000 THREADS="1 2" SIZES="4000 16000 64000 256000" bench/scaling_sizes.sh [BUILD]
@@ -26,12 +26,18 @@ scene_for() {  # scene_for N: writes the scene for N spheres, prints its path
 import sys
 src, dst, L, nx, ny, nz = sys.argv[1], sys.argv[2], float(sys.argv[3]), *map(int, sys.argv[4:7])
 rows = [l.split() for l in open(src) if l.strip() and not l.startswith('#')]
+# Copy c of a coordinate: mirrored in odd copies, so that each seam is a wall layer facing
+# its own mirror image (spheres that touched the wall now touch their images; translated
+# copies would put two unrelated wall layers face to face, which overlap and unjam).
+def mirror(u, c):
+    return c * L + u if c % 2 == 0 else (c + 1) * L - u
 with open(dst, 'w') as f:
     for i in range(nx):
         for j in range(ny):
             for k in range(nz):
                 for x, y, z, r in rows:
-                    f.write(f"{float(x) + i * L:.12e} {float(y) + j * L:.12e} {float(z) + k * L:.12e} {r}\n")
+                    f.write(f"{mirror(float(x), i):.12e} {mirror(float(y), j):.12e} "
+                            f"{mirror(float(z), k):.12e} {r}\n")
 PY
   local Lx Ly Lz
   Lx=$(/usr/bin/python3 -c "print(repr($L * $nx))"); Ly=$(/usr/bin/python3 -c "print(repr($L * $ny))")

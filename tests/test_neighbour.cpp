@@ -209,3 +209,57 @@ TEST(Neighbour, ThreadHaloCopiesWhatTheOtherThreadWrites) {
   omp_set_num_threads(omp_get_num_procs());
   EXPECT_EQ(checkpoint_bytes(1, 300), checkpoint_bytes(2, 300));
 }
+
+// The pair loop sums each sphere's i side block by block (engine/src/kernels.cpp) and the
+// gather adds the j side: the force must be the plain sum over the sphere's pairs in pair
+// order (bit for bit), the torque the sum of the per-pair torques (the i side's recomputed
+// from the stored j side: t_i = (arm_i / arm_j) t_j), with one and two threads, on enough
+// pairs that spheres straddle the 512-pair blocks at different places for each team.
+TEST(Neighbour, ForcesAreEachSpheresPairsSummedInPairOrder) {
+  for (int threads : {1, 2}) {
+    if (threads > omp_get_num_procs()) continue;
+    omp_set_num_threads(threads);
+    Simulation s;
+    const auto m = dem::test::add_material(s, "soft", 5e7, 0.3, 2500);
+    s.materials.set_default(0.3, 0.7);
+    dem::test::add_random_cloud(s, m, 12, 12, 12, 0.0029, 0.003, 0.5, 11, 0.97);
+    s.params.dt = 2e-6;
+    s.params.skin = 0.0004;
+    s.params.min_particles_per_thread = 1;
+    s.run(40);  // the springs loaded, so that there are tangential forces and torques
+    const ParticleStore& p = s.particles();
+    const PairList& pl = s.pairs();
+    ASSERT_EQ(p.n_ghost, 0u);
+    ASSERT_GT(pl.size(), 4u * 512u);
+    const std::size_t nr = p.n_real;
+    double torque_seen = 0.0;
+    for (std::size_t q = 0; q < nr; ++q) {
+      double f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
+      auto arm = [&](std::size_t k, std::size_t a) {
+        const std::size_t i = pl.i[k], j = pl.j[k];
+        const double r = std::hypot(p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]);
+        return p.radius[a] - 0.5 * (p.radius[i] + p.radius[j] - r);
+      };
+      for (std::int32_t k = pl.i_begin[q]; k < pl.i_begin[q + 1]; ++k) {
+        f[0] += pl.fx[k], f[1] += pl.fy[k], f[2] += pl.fz[k];
+        const double ratio = arm(k, pl.i[k]) / arm(k, pl.j[k]);
+        t[0] += ratio * pl.tjx[k], t[1] += ratio * pl.tjy[k], t[2] += ratio * pl.tjz[k];
+      }
+      for (std::int32_t m2 = pl.j_begin[q]; m2 < pl.j_begin[q + 1]; ++m2) {
+        const std::int32_t k = pl.j_index[m2];
+        f[0] -= pl.fx[k], f[1] -= pl.fy[k], f[2] -= pl.fz[k];
+        t[0] += pl.tjx[k], t[1] += pl.tjy[k], t[2] += pl.tjz[k];
+      }
+      ASSERT_EQ(p.fx[q], f[0]) << "sphere " << q << ", " << threads << " threads";
+      ASSERT_EQ(p.fy[q], f[1]) << "sphere " << q;
+      ASSERT_EQ(p.fz[q], f[2]) << "sphere " << q;
+      const double scale = 1e-9 * (std::abs(t[0]) + std::abs(t[1]) + std::abs(t[2]) + 1e-12);
+      ASSERT_NEAR(p.tx[q], t[0], scale) << "sphere " << q << ", " << threads << " threads";
+      ASSERT_NEAR(p.ty[q], t[1], scale) << "sphere " << q;
+      ASSERT_NEAR(p.tz[q], t[2], scale) << "sphere " << q;
+      torque_seen += std::abs(t[0]) + std::abs(t[1]) + std::abs(t[2]);
+    }
+    EXPECT_GT(torque_seen, 0.0);
+  }
+  omp_set_num_threads(omp_get_num_procs());
+}

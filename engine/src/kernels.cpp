@@ -14,12 +14,6 @@
 
 namespace dem {
 
-// The pairs whose first sphere is in the calling thread's static share of the spheres.
-std::pair<std::ptrdiff_t, std::ptrdiff_t> own_pair_range(const PairList& pl, std::size_t nr) {
-  const auto [a, b] = static_share(std::ptrdiff_t(nr));
-  return {pl.i_begin[a], pl.i_begin[b]};
-}
-
 // The per-sphere arrays the contact loops read (both loops are `omp simd`, which already
 // promises the compiler that iterations do not alias).
 struct SphereArrays {
@@ -43,8 +37,18 @@ struct SphereArrays {
 // The pair loop. Multi: the coefficients are gathered per pair from the SoA table
 // (row-major by material pair); otherwise they are loop invariants (one material), kept in
 // scalars so that the loop vectorises.
+//
+// The loop runs in blocks of kPairBlock pairs. After each block's vector loop, a scalar pass
+// sums the i side of the block's pairs per sphere, in pair order from zero (the order the
+// gather used to read them from the pair arrays: the same bits), and leaves each sphere's
+// i-side force and torque in p.fx..p.tz, where the gather adds the j side, the ghosts and
+// the walls. So the i-side torque never goes to memory (it lives in a block-sized buffer),
+// and the gather reads only the j side's pairs: 72 bytes less traffic per pair and 24 bytes
+// less storage (docs/performance.md, "16 December 2026").
+constexpr std::ptrdiff_t kPairBlock = 512;
+
 template <bool F, bool R, bool D, bool Multi>
-void pair_loop(const ParticleStore& p, PairList& pl, double dt, const CoefTable& t) {
+void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t) {
   const SphereArrays a(p);
   const std::int32_t* __restrict pi = pl.i.data();
   // j's kinematics are read at j_read (j or its thread-halo copy: the same values).
@@ -55,9 +59,7 @@ void pair_loop(const ParticleStore& p, PairList& pl, double dt, const CoefTable&
   double* __restrict fx = pl.fx.data();
   double* __restrict fy = pl.fy.data();
   double* __restrict fz = pl.fz.data();
-  double* __restrict tix = pl.tix.data();
-  double* __restrict tiy = pl.tiy.data();
-  double* __restrict tiz = pl.tiz.data();
+  alignas(64) double tix[kPairBlock], tiy[kPairBlock], tiz[kPairBlock];  // block-relative
   double* __restrict tjx = pl.tjx.data();
   double* __restrict tjy = pl.tjy.data();
   double* __restrict tjz = pl.tjz.data();
@@ -72,62 +74,91 @@ void pair_loop(const ParticleStore& p, PairList& pl, double dt, const CoefTable&
   // Each thread takes the pairs of its share of the spheres (partition.hpp): the kinematics
   // it reads were written by its own core.
   // (Plain variables, not a structured binding: clang cannot name those in an OpenMP loop.)
-  const auto own_range = own_pair_range(pl, p.n_real);
-  const std::ptrdiff_t k_begin = own_range.first, k_end = own_range.second;
+  const auto [own_a, own_b] = static_share(std::ptrdiff_t(p.n_real));
+  const std::int32_t* __restrict ib = pl.i_begin.data();
+  const std::ptrdiff_t k_begin = ib[own_a], k_end = ib[own_b];
+  // The i-side sums in progress: sphere q, whose block [ib[q], ib[q + 1]) is summed up to k.
+  std::ptrdiff_t q = own_a;
+  double s_f[3] = {0, 0, 0}, s_t[3] = {0, 0, 0};
+  auto finish = [&] {  // q's sums are complete: store them and start q + 1
+    p.fx[q] = s_f[0], p.fy[q] = s_f[1], p.fz[q] = s_f[2];
+    p.tx[q] = s_t[0], p.ty[q] = s_t[1], p.tz[q] = s_t[2];
+    s_f[0] = s_f[1] = s_f[2] = s_t[0] = s_t[1] = s_t[2] = 0.0;
+    ++q;
+  };
+  for (std::ptrdiff_t k0 = k_begin; k0 < k_end; k0 += kPairBlock) {
+    const std::ptrdiff_t k1 = std::min(k0 + kPairBlock, k_end);
 #pragma omp simd
-  for (std::ptrdiff_t k = k_begin; k < k_end; ++k) {
-    const std::int32_t i = pi[k], j = pj[k];
-    const double dx = a.x[i] - a.x[j], dy = a.y[i] - a.y[j], dz = a.z[i] - a.z[j];
-    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-    const double inv_r = 1.0 / r;
-    const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
-    const double ri = a.rad[i], rj = a.rad[j];
-    const double delta = ri + rj - r;
-    const double r_star = ri * rj / (ri + rj);
-    const double ims = a.im[i] + a.im[j];
-    const double m_star = ims > 0.0 ? 1.0 / ims : 0.0;
-    const double arm_i = ri - 0.5 * delta, arm_j = rj - 0.5 * delta;
-    double wrx = 0, wry = 0, wrz = 0;
-    if constexpr (R) {
-      wrx = arm_i * a.wx[i] + arm_j * a.wx[j];
-      wry = arm_i * a.wy[i] + arm_j * a.wy[j];
-      wrz = arm_i * a.wz[i] + arm_j * a.wz[j];
+    for (std::ptrdiff_t k = k0; k < k1; ++k) {
+      const std::int32_t i = pi[k], j = pj[k];
+      const double dx = a.x[i] - a.x[j], dy = a.y[i] - a.y[j], dz = a.z[i] - a.z[j];
+      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+      const double inv_r = 1.0 / r;
+      const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
+      const double ri = a.rad[i], rj = a.rad[j];
+      const double delta = ri + rj - r;
+      const double r_star = ri * rj / (ri + rj);
+      const double ims = a.im[i] + a.im[j];
+      const double m_star = ims > 0.0 ? 1.0 / ims : 0.0;
+      const double arm_i = ri - 0.5 * delta, arm_j = rj - 0.5 * delta;
+      double wrx = 0, wry = 0, wrz = 0;
+      if constexpr (R) {
+        wrx = arm_i * a.wx[i] + arm_j * a.wx[j];
+        wry = arm_i * a.wy[i] + arm_j * a.wy[j];
+        wrz = arm_i * a.wz[i] + arm_j * a.wz[j];
+      }
+      ContactCoef c{kn0, kt0, cn0, ct0, mu0};
+      if constexpr (Multi) {
+        const std::uint32_t m = a.mat[i] * nmat + a.mat[j];
+        c = ContactCoef{ckn[m], ckt[m], ccn[m], cct[m], cmu[m]};
+      }
+      double s0 = 0, s1 = 0, s2 = 0;
+      if constexpr (F) {
+        s0 = sx[k];
+        s1 = sy[k];
+        s2 = sz[k];
+      }
+      const ContactForce f = hertz_mindlin<F, R, D>(nx, ny, nz, delta, a.vx[i] - a.vx[j],
+                                                    a.vy[i] - a.vy[j], a.vz[i] - a.vz[j], wrx, wry,
+                                                    wrz, r_star, m_star, c, dt, s0, s1, s2);
+      fx[k] = f.fx;
+      fy[k] = f.fy;
+      fz[k] = f.fz;
+      if constexpr (F) {
+        sx[k] = s0;
+        sy[k] = s1;
+        sz[k] = s2;
+      }
+      if constexpr (F && R) {
+        // torque_i = (-arm_i n) x F_t, torque_j = (arm_j n) x (-F_t)
+        const double cx = ny * f.ftz - nz * f.fty;
+        const double cy = nz * f.ftx - nx * f.ftz;
+        const double cz = nx * f.fty - ny * f.ftx;
+        tix[k - k0] = -arm_i * cx;
+        tiy[k - k0] = -arm_i * cy;
+        tiz[k - k0] = -arm_i * cz;
+        tjx[k] = -arm_j * cx;
+        tjy[k] = -arm_j * cy;
+        tjz[k] = -arm_j * cz;
+      }
     }
-    ContactCoef c{kn0, kt0, cn0, ct0, mu0};
-    if constexpr (Multi) {
-      const std::uint32_t m = a.mat[i] * nmat + a.mat[j];
-      c = ContactCoef{ckn[m], ckt[m], ccn[m], cct[m], cmu[m]};
-    }
-    double s0 = 0, s1 = 0, s2 = 0;
-    if constexpr (F) {
-      s0 = sx[k];
-      s1 = sy[k];
-      s2 = sz[k];
-    }
-    const ContactForce f =
-        hertz_mindlin<F, R, D>(nx, ny, nz, delta, a.vx[i] - a.vx[j], a.vy[i] - a.vy[j],
-                               a.vz[i] - a.vz[j], wrx, wry, wrz, r_star, m_star, c, dt, s0, s1, s2);
-    fx[k] = f.fx;
-    fy[k] = f.fy;
-    fz[k] = f.fz;
-    if constexpr (F) {
-      sx[k] = s0;
-      sy[k] = s1;
-      sz[k] = s2;
-    }
-    if constexpr (F && R) {
-      // torque_i = (-arm_i n) x F_t, torque_j = (arm_j n) x (-F_t)
-      const double cx = ny * f.ftz - nz * f.fty;
-      const double cy = nz * f.ftx - nx * f.ftz;
-      const double cz = nx * f.fty - ny * f.ftx;
-      tix[k] = -arm_i * cx;
-      tiy[k] = -arm_i * cy;
-      tiz[k] = -arm_i * cz;
-      tjx[k] = -arm_j * cx;
-      tjy[k] = -arm_j * cy;
-      tjz[k] = -arm_j * cz;
+    // The block's i sides, sphere by sphere (a sphere's pairs may span blocks).
+    for (std::ptrdiff_t k = k0; k < k1;) {
+      while (ib[q + 1] <= k) finish();
+      const std::ptrdiff_t k_stop = std::min<std::ptrdiff_t>(ib[q + 1], k1);
+      for (; k < k_stop; ++k) {
+        s_f[0] += fx[k];
+        s_f[1] += fy[k];
+        s_f[2] += fz[k];
+        if constexpr (F && R) {
+          s_t[0] += tix[k - k0];
+          s_t[1] += tiy[k - k0];
+          s_t[2] += tiz[k - k0];
+        }
+      }
     }
   }
+  while (q < own_b) finish();  // the last sphere with pairs, and those after it without
 }
 
 template <bool F, bool R, bool D>
@@ -325,17 +356,8 @@ void Simulation::gather_forces() {
   }
   const WallContactList& wc = wall_contacts_;
   for (std::ptrdiff_t q = own_a; q < own_b; ++q) {
-    double f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
-    for (std::int32_t k = pl.i_begin[q]; k < pl.i_begin[q + 1]; ++k) {
-      f[0] += pl.fx[k];
-      f[1] += pl.fy[k];
-      f[2] += pl.fz[k];
-      if (torques) {
-        t[0] += pl.tix[k];
-        t[1] += pl.tiy[k];
-        t[2] += pl.tiz[k];
-      }
-    }
+    // The i side's sums, which the pair loop left in the sphere's force and torque.
+    double f[3] = {p_.fx[q], p_.fy[q], p_.fz[q]}, t[3] = {p_.tx[q], p_.ty[q], p_.tz[q]};
     j_side(q, f, t);
     if (has_ghosts) {
       for (std::ptrdiff_t gq = nr + ghost_begin_[q]; gq < nr + ghost_begin_[q + 1]; ++gq) {

@@ -14,8 +14,7 @@ namespace dem {
 void PairList::resize(std::size_t n) {
   drop_thread_halo();
   for (auto* a : {&i, &j}) a->resize(n);
-  for (auto* a : {&sx, &sy, &sz, &fx, &fy, &fz, &tix, &tiy, &tiz, &tjx, &tjy, &tjz})
-    a->assign(n, 0.0);
+  for (auto* a : {&sx, &sy, &sz, &fx, &fy, &fz, &tjx, &tjy, &tjz}) a->assign(n, 0.0);
 }
 
 void PairList::set_export(const std::vector<std::int32_t>& sources) {

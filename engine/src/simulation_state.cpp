@@ -21,7 +21,7 @@ void particle_state(A& ar, ParticleStore& p) {
 
 template <class A>
 void pair_state(A& ar, PairList& l) {
-  ar(l.i, l.j, l.sx, l.sy, l.sz, l.fx, l.fy, l.fz, l.tix, l.tiy, l.tiz, l.tjx, l.tjy, l.tjz);
+  ar(l.i, l.j, l.sx, l.sy, l.sz, l.fx, l.fy, l.fz, l.tjx, l.tjy, l.tjz);
   ar(l.i_begin, l.j_begin, l.j_index);
 }
 

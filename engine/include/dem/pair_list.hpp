@@ -4,8 +4,9 @@
 // Orientation: a pair (i, j) is stored with id(i) < id(owner(j)) (or, for a particle and its
 // own image, with the canonical image), so a contact keeps its orientation and its key
 // (id_i, id_j, image) through reordering and rebuilds. Pairs are sorted by i, then j.
-// The force on i is stored per pair; a per-particle gather sums them in a fixed order
-// (i-side CSR, then j-side CSR), which makes results independent of the thread count.
+// The force on i is stored per pair; the sums per particle are in a fixed order (i side in
+// pair order, summed by the pair loop itself; then the j side in j-side CSR order, by the
+// gather), which makes results independent of the thread count.
 #pragma once
 #include <cstdint>
 
@@ -18,9 +19,9 @@ struct PairList {
   // Where the pair loop reads j's kinematics: j, or j's thread-halo copy when another thread
   // writes j (ParticleStore::halo_source). Empty with one thread: the loop reads at j.
   Array<std::int32_t> j_read;
-  Array<double> sx, sy, sz;  // tangential spring (accumulated tangential displacement)
-  Array<double> fx, fy, fz;  // force on i
-  Array<double> tix, tiy, tiz, tjx, tjy, tjz;  // torque on i and on j
+  Array<double> sx, sy, sz;     // tangential spring (accumulated tangential displacement)
+  Array<double> fx, fy, fz;     // force on i
+  Array<double> tjx, tjy, tjz;  // torque on j (the torque on i is summed in the pair loop)
 
   Array<std::int32_t> i_begin;  // pairs [i_begin[p], i_begin[p+1]) have i == p (real p)
   Array<std::int32_t> j_begin;  // j_index[j_begin[p] .. j_begin[p+1]) lists pairs with j == p

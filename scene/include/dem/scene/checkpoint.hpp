@@ -17,7 +17,7 @@ namespace dem::scene {
 
 class Outputs;
 
-inline constexpr std::uint32_t kCheckpointVersion = 2;
+inline constexpr std::uint32_t kCheckpointVersion = 3;
 
 struct CheckpointHeader {
   std::string scene_name;
