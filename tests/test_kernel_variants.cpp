@@ -48,3 +48,60 @@ TEST(KernelVariants, EachSpecialisationMatchesTheGeneralKernel) {
         << "mu " << c.mu << " e " << c.e;
   }
 }
+
+namespace {
+
+std::vector<double> run_uniform(bool allow, double r_other, bool* used) {
+  Simulation s;
+  const auto m = dem::test::add_material(s, "soft", 5e7, 0.3, 2500);
+  s.materials.set_default(0.3, 0.5);
+  dem::test::add_random_cloud(s, m, 8, 8, 8, 0.0025, 0.0025, 0.3, 21, 0.99);
+  s.particles().radius[100] = r_other;  // before initialise: the masses follow
+  dem::test::add_box_walls(s, m, Vec3(8, 8, 8) * 2 * 0.0025 * 0.99);
+  s.walls.back().velocity = Vec3(0, 0, -0.02);
+  s.params.dt = 2e-6;
+  s.params.skin = 3e-4;
+  s.params.uniform_spheres_kernel = allow;
+  s.initialise();
+  s.run(800);
+  *used = s.uniform_spheres().on;
+  return dem::test::state_bits(s.particles());
+}
+
+}  // namespace
+
+// The pair loop with one radius and mass as loop constants (monodisperse scenes) gives the
+// bits of the per-pair reads; it is used only when every sphere has them.
+TEST(KernelVariants, UniformSpheresKernelMatchesThePerPairOne) {
+  bool used = false;
+  const auto fast = run_uniform(true, 0.0025, &used);
+  EXPECT_TRUE(used);
+  const auto general = run_uniform(false, 0.0025, &used);
+  EXPECT_FALSE(used);
+  ASSERT_EQ(fast.size(), general.size());
+  EXPECT_EQ(std::memcmp(fast.data(), general.data(), fast.size() * sizeof(double)), 0);
+  // One sphere of another size: the per-pair kernel.
+  run_uniform(true, 0.0024, &used);
+  EXPECT_FALSE(used);
+}
+
+// A change of radii (scale_radii, as the specimen generator grows its spheres) is seen at
+// the rebuild it asks for: the loop's constants follow it.
+TEST(KernelVariants, UniformSpheresFollowAChangeOfRadii) {
+  Simulation s;
+  const auto m = dem::test::add_material(s, "soft", 5e7, 0.3, 2500);
+  s.materials.set_default(0.3, 0.5);
+  dem::test::add_random_cloud(s, m, 6, 6, 6, 0.0025, 0.0025, 0.1, 5, 1.1);
+  s.params.dt = 2e-6;
+  s.params.skin = 3e-4;
+  s.initialise();
+  s.run(10);
+  ASSERT_TRUE(s.uniform_spheres().on);
+  EXPECT_EQ(s.uniform_spheres().radius, 0.0025);
+  s.scale_radii(1.05);
+  s.run(1);
+  ASSERT_TRUE(s.uniform_spheres().on);
+  EXPECT_EQ(s.uniform_spheres().radius, s.particles().radius[0]);
+  EXPECT_EQ(s.uniform_spheres().inv_mass, s.particles().inv_mass[0]);
+  EXPECT_NE(s.uniform_spheres().radius, 0.0025);
+}

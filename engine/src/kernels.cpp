@@ -47,9 +47,15 @@ struct SphereArrays {
 // less storage (docs/performance.md, "16 December 2026").
 constexpr std::ptrdiff_t kPairBlock = 512;
 
-template <bool F, bool R, bool D, bool Multi>
-void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t) {
+// Uniform: every sphere has the radius and inverse mass of `u` (Simulation::UniformSpheres),
+// so R*, m* and the radii are loop constants, computed by the same expressions (the same
+// bits as reading them per pair), and the loop reads no radius or mass.
+template <bool F, bool R, bool D, bool Multi, bool Uniform>
+void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t,
+               const UniformSpheres& u) {
   const SphereArrays a(p);
+  const double u_r = u.radius, u_sum = u_r + u_r, u_r_star = u_r * u_r / (u_r + u_r);
+  const double u_ims = u.inv_mass + u.inv_mass, u_m_star = u_ims > 0.0 ? 1.0 / u_ims : 0.0;
   const std::int32_t* __restrict pi = pl.i.data();
   // j's kinematics are read at j_read (j or its thread-halo copy: the same values).
   const std::int32_t* __restrict pj = pl.j_read.empty() ? pl.j.data() : pl.j_read.data();
@@ -95,11 +101,14 @@ void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t) {
       const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
       const double inv_r = 1.0 / r;
       const double nx = dx * inv_r, ny = dy * inv_r, nz = dz * inv_r;
-      const double ri = a.rad[i], rj = a.rad[j];
-      const double delta = ri + rj - r;
-      const double r_star = ri * rj / (ri + rj);
-      const double ims = a.im[i] + a.im[j];
-      const double m_star = ims > 0.0 ? 1.0 / ims : 0.0;
+      double ri = u_r, rj = u_r, delta = u_sum - r, r_star = u_r_star, m_star = u_m_star;
+      if constexpr (!Uniform) {
+        ri = a.rad[i], rj = a.rad[j];
+        delta = ri + rj - r;
+        r_star = ri * rj / (ri + rj);
+        const double ims = a.im[i] + a.im[j];
+        m_star = ims > 0.0 ? 1.0 / ims : 0.0;
+      }
       const double arm_i = ri - 0.5 * delta, arm_j = rj - 0.5 * delta;
       double wrx = 0, wry = 0, wrz = 0;
       if constexpr (R) {
@@ -163,10 +172,19 @@ void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t) {
 
 template <bool F, bool R, bool D>
 void pair_kernel_impl(Simulation& s) {
-  if (s.coef_table_.nmat == 1)
-    pair_loop<F, R, D, false>(s.p_, s.pairs_, s.params.dt, s.coef_table_);
-  else
-    pair_loop<F, R, D, true>(s.p_, s.pairs_, s.params.dt, s.coef_table_);
+  const UniformSpheres& u = s.uniform_;
+  const bool multi = s.coef_table_.nmat != 1;
+  if (u.on) {
+    if (multi)
+      pair_loop<F, R, D, true, true>(s.p_, s.pairs_, s.params.dt, s.coef_table_, u);
+    else
+      pair_loop<F, R, D, false, true>(s.p_, s.pairs_, s.params.dt, s.coef_table_, u);
+  } else {
+    if (multi)
+      pair_loop<F, R, D, true, false>(s.p_, s.pairs_, s.params.dt, s.coef_table_, u);
+    else
+      pair_loop<F, R, D, false, false>(s.p_, s.pairs_, s.params.dt, s.coef_table_, u);
+  }
 }
 
 // The candidates of one wall: the wall's geometry is loop invariant, so the loop vectorises

@@ -354,8 +354,19 @@ void Simulation::rebuild() {
   ++counters_.rebuilds;
   counters_.last_rebuild_step = counters_.step;
 
-  // 10. The thread halo of the new pairs.
+  // 10. The pair loop's variant, and the thread halo of the new pairs.
+  note_uniform_spheres();
   build_thread_halo();
+}
+
+void Simulation::note_uniform_spheres() {
+  const ParticleStore& p = p_;
+  uniform_ = UniformSpheres{};
+  if (p.n_real == 0 || !params.uniform_spheres_kernel) return;
+  const double r = p.radius[0], im = p.inv_mass[0];
+  for (std::size_t q = 1; q < p.n_real; ++q)
+    if (p.radius[q] != r || p.inv_mass[q] != im) return;
+  uniform_ = UniformSpheres{true, r, im};
 }
 
 void Simulation::build_thread_halo() {

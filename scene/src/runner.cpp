@@ -166,9 +166,11 @@ void write_summary(const std::string& path, const Scene& scene, const RunResult&
   std::fprintf(f, "  \"peak_rss_bytes\": %zu,\n", peak_rss_bytes());
   if (scene.triaxial) scene.triaxial->write_summary(f);
   const KernelFeatures k = sim.features();
-  std::fprintf(f, "  \"kernel\": {\"friction\": %s, \"rotation\": %s, \"damping\": %s},\n",
+  std::fprintf(f,
+               "  \"kernel\": {\"friction\": %s, \"rotation\": %s, \"damping\": %s, "
+               "\"uniform_spheres\": %s},\n",
                k.friction ? "true" : "false", k.rotation ? "true" : "false",
-               k.damping ? "true" : "false");
+               k.damping ? "true" : "false", sim.uniform_spheres().on ? "true" : "false");
   std::fprintf(f, "  \"walls\": {");
   for (std::size_t w = 0; w < sim.walls.size(); ++w) {
     const auto& wl = sim.walls[w];

@@ -28,6 +28,14 @@ struct KernelFeatures {
   friend bool operator==(const KernelFeatures&, const KernelFeatures&) = default;
 };
 
+/// Whether every real sphere has one radius and one inverse mass (a monodisperse scene of
+/// one material, nothing fixed): the pair loop then takes them as constants. Found at every
+/// neighbour build and restart (radii change only through a rebuild: Simulation::scale_radii).
+struct UniformSpheres {
+  bool on = false;
+  double radius = 0.0, inv_mass = 0.0;
+};
+
 /// Kernel constants of one material pair (copied from PairCoefficients).
 struct ContactCoef {
   double kn, kt, cn, ct, mu;

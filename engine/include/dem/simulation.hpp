@@ -70,6 +70,9 @@ struct SimulationParams {
   // Threads are used only with at least this many spheres each: for a small scene the
   // fork and barrier costs exceed the work (results are the same either way).
   int min_particles_per_thread = 1000;
+  // The pair loop with one radius and mass as constants when every sphere has them (the same
+  // results; false forces the per-pair reads, for tests).
+  bool uniform_spheres_kernel = true;
 };
 
 struct RunCounters {
@@ -137,6 +140,8 @@ class Simulation {
   PhaseTimers& timers() { return timers_; }
   const PhaseTimers& timers() const { return timers_; }
   KernelFeatures features() const { return features_; }
+  /// Whether the pair loop runs with one radius and mass as constants (since the last rebuild).
+  const UniformSpheres& uniform_spheres() const { return uniform_; }
   /// Overrides the kernel chosen from the scene (for tests and benchmarks).
   void force_features(const KernelFeatures& f);
 
@@ -234,6 +239,8 @@ class Simulation {
   PhaseTimers::clock::time_point mark_;
   std::vector<ContactCoef> coef_;  // per material pair, row-major
   CoefTable coef_table_;           // the same as a struct of arrays, for the pair loop
+  UniformSpheres uniform_;         // one radius and mass: the pair loop's constants
+  void note_uniform_spheres();
   // The ghosts of real p, listed by owner: indices n_real + [ghost_begin_[p], ghost_begin_[p+1]).
   std::vector<std::int32_t> ghost_begin_;
   // The halo slots that thread t refreshes: [halo_begin_[t], halo_begin_[t+1]), for a team of
