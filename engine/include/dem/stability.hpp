@@ -34,6 +34,8 @@ class StabilityGuard {
   }
 
  private:
+  bool all_clear(const Simulation& sim) const;
+  void check_energy(const Simulation& sim) const;
   StabilityLimits lim_;
   Vec3 lo_, hi_;
   double energy_budget_ = 0.0;
