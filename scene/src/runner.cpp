@@ -364,7 +364,9 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
         double(peak_rss_bytes()) / 1e6);
   }
   if (out) {
-    checkpoint();  // before the final frame, which a continuation would not have written
+    // Before the final frame, which a continuation would not have written; after the loop,
+    // so not in the timing breakdown (which, like wall_seconds, covers the step loop).
+    write_checkpoint(ckpt_path, scene, *out, guard);
     out->write_final(sim);
     out->close();
     write_summary((fs::path(opt.out_dir) / "summary.json").string(), scene, r, threads);
