@@ -161,7 +161,7 @@ def main():
          "over the outer envelope of the membrane spheres (docs/triaxial.md). Run time is the step "
          "loop's wall clock as summary.json records it: runs made while the 2 cores were shared "
          "(with other runs, builds) take several times longer — the default scene alone on the "
-         "quiet machine: 157.7 s step loop, 2 min 38 s in all, 1.55e7 particle-steps/s "
+         "quiet machine: 137.9 s step loop, 2 min 18 s in all, 1.77e7 particle-steps/s "
          "(`time build/bin/dem run scenes/triaxial/mono-periodic.toml --out DIR --quiet`). The "
          "rigid-wall specimen is looser (e0 0.634: frictionless expansion between rigid walls "
          "reaches no denser, scenes/triaxial/specimens/mono-quadrant-walls.toml).", "",
