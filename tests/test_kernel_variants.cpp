@@ -11,15 +11,21 @@ using namespace dem;
 
 namespace {
 
-std::vector<double> run(double mu, double e, bool force_general, KernelFeatures* chosen) {
-  Simulation s;
+// n^3 spheres of radii in [rmin, rmax] in a box whose top wall moves down.
+void boxed_cloud(Simulation& s, double mu, double e, int n, double rmin, double rmax,
+                 unsigned seed) {
   const auto m = dem::test::add_material(s, "soft", 5e7, 0.3, 2500);
   s.materials.set_default(mu, e);
-  dem::test::add_random_cloud(s, m, 8, 8, 8, 0.002, 0.003, 0.3, 21, 0.99);
-  dem::test::add_box_walls(s, m, Vec3(8, 8, 8) * 2 * 0.003 * 0.99);
+  dem::test::add_random_cloud(s, m, n, n, n, rmin, rmax, 0.3, seed, 0.99);
+  dem::test::add_box_walls(s, m, Vec3(n, n, n) * 2 * rmax * 0.99);
   s.walls.back().velocity = Vec3(0, 0, -0.02);
   s.params.dt = 2e-6;
   s.params.skin = 3e-4;
+}
+
+std::vector<double> run(double mu, double e, bool force_general, KernelFeatures* chosen) {
+  Simulation s;
+  boxed_cloud(s, mu, e, 8, 0.002, 0.003, 21);
   if (force_general) s.force_features(KernelFeatures{true, true, true});
   s.initialise();
   if (chosen) *chosen = s.features();
@@ -53,14 +59,8 @@ namespace {
 
 std::vector<double> run_uniform(bool allow, double r_other, bool* used) {
   Simulation s;
-  const auto m = dem::test::add_material(s, "soft", 5e7, 0.3, 2500);
-  s.materials.set_default(0.3, 0.5);
-  dem::test::add_random_cloud(s, m, 8, 8, 8, 0.0025, 0.0025, 0.3, 21, 0.99);
+  boxed_cloud(s, 0.3, 0.5, 8, 0.0025, 0.0025, 21);
   s.particles().radius[100] = r_other;  // before initialise: the masses follow
-  dem::test::add_box_walls(s, m, Vec3(8, 8, 8) * 2 * 0.0025 * 0.99);
-  s.walls.back().velocity = Vec3(0, 0, -0.02);
-  s.params.dt = 2e-6;
-  s.params.skin = 3e-4;
   s.params.uniform_spheres_kernel = allow;
   s.initialise();
   s.run(800);
@@ -104,4 +104,23 @@ TEST(KernelVariants, UniformSpheresFollowAChangeOfRadii) {
   EXPECT_EQ(s.uniform_spheres().radius, s.particles().radius[0]);
   EXPECT_EQ(s.uniform_spheres().inv_mass, s.particles().inv_mass[0]);
   EXPECT_NE(s.uniform_spheres().radius, 0.0025);
+}
+
+// Prefetching the pair loop's far j is a hint: the same bits with it and without it.
+TEST(KernelVariants, FarPrefetchChangesNoResult) {
+  auto run = [](std::size_t from, bool* on) {
+    Simulation s;
+    boxed_cloud(s, 0.3, 0.5, 16, 0.002, 0.003, 9);
+    s.params.prefetch_from_spheres = from;
+    s.initialise();
+    s.run(300);
+    *on = s.prefetches_far();
+    return dem::test::state_bits(s.particles());
+  };
+  bool on = false, off = true;
+  const auto with = run(0, &on), without = run(std::size_t(1) << 40, &off);
+  EXPECT_TRUE(on);
+  EXPECT_FALSE(off);
+  ASSERT_EQ(with.size(), without.size());
+  EXPECT_EQ(std::memcmp(with.data(), without.data(), with.size() * sizeof(double)), 0);
 }

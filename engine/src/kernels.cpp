@@ -44,7 +44,7 @@ struct SphereArrays {
 // i-side force and torque in p.fx..p.tz, where the gather adds the j side, the ghosts and
 // the walls. So the i-side torque never goes to memory (it lives in a block-sized buffer),
 // and the gather reads only the j side's pairs: 72 bytes less traffic per pair and 24 bytes
-// less storage (docs/performance.md, "16 December 2026").
+// less storage (docs/performance.md, "15 December 2026, third session").
 constexpr std::ptrdiff_t kPairBlock = 512;
 
 // Uniform: every sphere has the radius and inverse mass of `u` (Simulation::UniformSpheres),
@@ -52,7 +52,7 @@ constexpr std::ptrdiff_t kPairBlock = 512;
 // bits as reading them per pair), and the loop reads no radius or mass.
 template <bool F, bool R, bool D, bool Multi, bool Uniform>
 void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t,
-               const UniformSpheres& u) {
+               const UniformSpheres& u, bool prefetch_far) {
   const SphereArrays a(p);
   const double u_r = u.radius, u_sum = u_r + u_r, u_r_star = u_r * u_r / (u_r + u_r);
   const double u_ims = u.inv_mass + u.inv_mass, u_m_star = u_ims > 0.0 ? 1.0 / u_ims : 0.0;
@@ -79,7 +79,8 @@ void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t,
 
   // Each thread takes the pairs of its share of the spheres (partition.hpp): the kinematics
   // it reads were written by its own core.
-  // (Plain variables, not a structured binding: clang cannot name those in an OpenMP loop.)
+  // (The vector loop names only plain variables: clang cannot name a structured binding in
+  // an OpenMP loop.)
   const auto [own_a, own_b] = static_share(std::ptrdiff_t(p.n_real));
   const std::int32_t* __restrict ib = pl.i_begin.data();
   const std::ptrdiff_t k_begin = ib[own_a], k_end = ib[own_b];
@@ -151,6 +152,26 @@ void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t,
         tjz[k] = -arm_j * cz;
       }
     }
+    // Large scenes: the next block's far j (more than kFar spheres from i along the curve,
+    // a few per cent of the pairs, most of them out of the caches) are prefetched, nine lines
+    // each. In small scenes everything is in the caches and the scan would only cost.
+    if (prefetch_far) {
+      constexpr std::int32_t kFar = 2048;
+      const std::ptrdiff_t n1 = std::min(k1 + kPairBlock, k_end);
+      for (std::ptrdiff_t k = k1; k < n1; ++k) {
+        const std::int32_t i = pi[k], j = pj[k];
+        if (std::abs(j - i) < kFar) continue;
+        __builtin_prefetch(a.x + j);
+        __builtin_prefetch(a.y + j);
+        __builtin_prefetch(a.z + j);
+        __builtin_prefetch(a.vx + j);
+        __builtin_prefetch(a.vy + j);
+        __builtin_prefetch(a.vz + j);
+        __builtin_prefetch(a.wx + j);
+        __builtin_prefetch(a.wy + j);
+        __builtin_prefetch(a.wz + j);
+      }
+    }
     // The block's i sides, sphere by sphere (a sphere's pairs may span blocks).
     for (std::ptrdiff_t k = k0; k < k1;) {
       while (ib[q + 1] <= k) finish();
@@ -176,14 +197,18 @@ void pair_kernel_impl(Simulation& s) {
   const bool multi = s.coef_table_.nmat != 1;
   if (u.on) {
     if (multi)
-      pair_loop<F, R, D, true, true>(s.p_, s.pairs_, s.params.dt, s.coef_table_, u);
+      pair_loop<F, R, D, true, true>(s.p_, s.pairs_, s.params.dt, s.coef_table_, u,
+                                     s.prefetch_far_);
     else
-      pair_loop<F, R, D, false, true>(s.p_, s.pairs_, s.params.dt, s.coef_table_, u);
+      pair_loop<F, R, D, false, true>(s.p_, s.pairs_, s.params.dt, s.coef_table_, u,
+                                      s.prefetch_far_);
   } else {
     if (multi)
-      pair_loop<F, R, D, true, false>(s.p_, s.pairs_, s.params.dt, s.coef_table_, u);
+      pair_loop<F, R, D, true, false>(s.p_, s.pairs_, s.params.dt, s.coef_table_, u,
+                                      s.prefetch_far_);
     else
-      pair_loop<F, R, D, false, false>(s.p_, s.pairs_, s.params.dt, s.coef_table_, u);
+      pair_loop<F, R, D, false, false>(s.p_, s.pairs_, s.params.dt, s.coef_table_, u,
+                                       s.prefetch_far_);
   }
 }
 

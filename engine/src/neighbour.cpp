@@ -355,12 +355,13 @@ void Simulation::rebuild() {
   counters_.last_rebuild_step = counters_.step;
 
   // 10. The pair loop's variant, and the thread halo of the new pairs.
-  note_uniform_spheres();
+  choose_pair_loop();
   build_thread_halo();
 }
 
-void Simulation::note_uniform_spheres() {
+void Simulation::choose_pair_loop() {
   const ParticleStore& p = p_;
+  prefetch_far_ = p.total() >= params.prefetch_from_spheres;
   uniform_ = UniformSpheres{};
   if (p.n_real == 0 || !params.uniform_spheres_kernel) return;
   const double r = p.radius[0], im = p.inv_mass[0];

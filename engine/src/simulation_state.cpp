@@ -125,7 +125,7 @@ void Simulation::load_state(cereal::BinaryInputArchive& ar) {
     throw std::runtime_error("checkpoint does not match the scene: step hooks '" + hooks +
                              "' in the checkpoint, '" + part_names(hooks_) + "' in the scene");
   core_state(ar);
-  note_uniform_spheres();
+  choose_pair_loop();
   build_thread_halo();
   for (auto& c : contributors_) c->load_state(ar);
   for (auto& h : hooks_) h->load_state(ar);

@@ -73,6 +73,11 @@ struct SimulationParams {
   // The pair loop with one radius and mass as constants when every sphere has them (the same
   // results; false forces the per-pair reads, for tests).
   bool uniform_spheres_kernel = true;
+  // From this many spheres (with ghosts) on, the pair loop prefetches the kinematics of the j
+  // that are far from i along the space-filling curve, a block ahead: measured faster at
+  // 64k and 256k spheres, slower at 4k and 16k, where the arrays are in the caches
+  // (docs/performance.md). A hint only: the results are the same.
+  std::size_t prefetch_from_spheres = 32768;
 };
 
 struct RunCounters {
@@ -142,6 +147,8 @@ class Simulation {
   KernelFeatures features() const { return features_; }
   /// Whether the pair loop runs with one radius and mass as constants (since the last rebuild).
   const UniformSpheres& uniform_spheres() const { return uniform_; }
+  /// Whether the pair loop prefetches its far j (SimulationParams::prefetch_from_spheres).
+  bool prefetches_far() const { return prefetch_far_; }
   /// Overrides the kernel chosen from the scene (for tests and benchmarks).
   void force_features(const KernelFeatures& f);
 
@@ -240,7 +247,8 @@ class Simulation {
   std::vector<ContactCoef> coef_;  // per material pair, row-major
   CoefTable coef_table_;           // the same as a struct of arrays, for the pair loop
   UniformSpheres uniform_;         // one radius and mass: the pair loop's constants
-  void note_uniform_spheres();
+  bool prefetch_far_ = false;      // the pair loop prefetches its far j (large scenes)
+  void choose_pair_loop();         // uniform_ and prefetch_far_, at every rebuild and restart
   // The ghosts of real p, listed by owner: indices n_real + [ghost_begin_[p], ghost_begin_[p+1]).
   std::vector<std::int32_t> ghost_begin_;
   // The halo slots that thread t refreshes: [halo_begin_[t], halo_begin_[t+1]), for a team of
