@@ -110,3 +110,36 @@ TEST(Stability, QuietRunPasses) {
   s.params.dt = 0.2 * s.rayleigh_time_step();
   EXPECT_EQ(failure(s, 2000), "");
 }
+
+// A wall of finite extent (a rigid radial wall, say): a sphere deep in it is caught inside
+// the extent and left alone outside it, by the fast pass and the detailed loops alike.
+TEST(Stability, BoundedWallOnlyWithinItsExtent) {
+  auto check_at = [](double x) {
+    Simulation s;
+    const auto m = dem::test::add_material(s, "steel", 2e11, 0.28, 7800);
+    s.materials.set_default(0.1, 0.5);
+    s.add_particle(1, Vec3(x, 0.0, 0.00125), 0.0025, m);  // half a radius into the plane
+    PlanarWall w;
+    w.name = "patch";
+    w.point = Vec3::Zero();
+    w.normal = Vec3(0, 0, 1);
+    w.u_axis = Vec3(1, 0, 0);
+    w.v_axis = Vec3(0, 1, 0);
+    w.u_min = w.v_min = -0.01;
+    w.u_max = w.v_max = 0.01;
+    w.material = m;
+    s.walls.push_back(w);
+    s.params.dt = 1e-7;
+    s.params.skin = 2e-4;
+    s.initialise();
+    StabilityGuard g(s, StabilityLimits{});
+    try {
+      g.check(s);
+    } catch (const StabilityError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(check_at(0.0).find("overlaps wall 'patch'"), std::string::npos) << check_at(0.0);
+  EXPECT_EQ(check_at(0.02), "");
+}

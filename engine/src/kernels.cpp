@@ -161,15 +161,8 @@ void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t,
       for (std::ptrdiff_t k = k1; k < n1; ++k) {
         const std::int32_t i = pi[k], j = pj[k];
         if (std::abs(j - i) < kFar) continue;
-        __builtin_prefetch(a.x + j);
-        __builtin_prefetch(a.y + j);
-        __builtin_prefetch(a.z + j);
-        __builtin_prefetch(a.vx + j);
-        __builtin_prefetch(a.vy + j);
-        __builtin_prefetch(a.vz + j);
-        __builtin_prefetch(a.wx + j);
-        __builtin_prefetch(a.wy + j);
-        __builtin_prefetch(a.wz + j);
+        for (const double* v : {a.x, a.y, a.z, a.vx, a.vy, a.vz, a.wx, a.wy, a.wz})
+          __builtin_prefetch(v + j);
       }
     }
     // The block's i sides, sphere by sphere (a sphere's pairs may span blocks).
@@ -193,23 +186,15 @@ void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t,
 
 template <bool F, bool R, bool D>
 void pair_kernel_impl(Simulation& s) {
-  const UniformSpheres& u = s.uniform_;
-  const bool multi = s.coef_table_.nmat != 1;
-  if (u.on) {
-    if (multi)
-      pair_loop<F, R, D, true, true>(s.p_, s.pairs_, s.params.dt, s.coef_table_, u,
-                                     s.prefetch_far_);
-    else
-      pair_loop<F, R, D, false, true>(s.p_, s.pairs_, s.params.dt, s.coef_table_, u,
-                                      s.prefetch_far_);
-  } else {
-    if (multi)
-      pair_loop<F, R, D, true, false>(s.p_, s.pairs_, s.params.dt, s.coef_table_, u,
-                                      s.prefetch_far_);
-    else
-      pair_loop<F, R, D, false, false>(s.p_, s.pairs_, s.params.dt, s.coef_table_, u,
+  auto run = [&]<bool Multi, bool Uniform>() {
+    pair_loop<F, R, D, Multi, Uniform>(s.p_, s.pairs_, s.params.dt, s.coef_table_, s.uniform_,
                                        s.prefetch_far_);
-  }
+  };
+  const bool multi = s.coef_table_.nmat != 1, uniform = s.uniform_.on;
+  if (multi)
+    uniform ? run.template operator()<true, true>() : run.template operator()<true, false>();
+  else
+    uniform ? run.template operator()<false, true>() : run.template operator()<false, false>();
 }
 
 // The candidates of one wall: the wall's geometry is loop invariant, so the loop vectorises

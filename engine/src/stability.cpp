@@ -51,7 +51,8 @@ StabilityGuard::StabilityGuard(const Simulation& sim, const StabilityLimits& lim
 bool StabilityGuard::all_clear(const Simulation& sim) const {
   const ParticleStore& p = sim.particles();
   const std::ptrdiff_t nr = std::ptrdiff_t(p.n_real);
-  // a * 0 is 0 for a finite a and NaN for an infinite or NaN one.
+  // a * 0 is 0 for a finite a and NaN for an infinite or NaN one (a sum that overflows only
+  // sends the check to the detailed loops, which find nothing).
   double nan_probe = 0.0;
   double lo_x = INFINITY, lo_y = INFINITY, lo_z = INFINITY;
   double hi_x = -INFINITY, hi_y = -INFINITY, hi_z = -INFINITY;
@@ -82,15 +83,24 @@ bool StabilityGuard::all_clear(const Simulation& sim) const {
   }
   if (deep) return false;
   for (const auto& w : sim.walls) {
-    if (w.bounded()) return false;  // the detailed loop tests the wall's extent
     const double px = w.point.x(), py = w.point.y(), pz = w.point.z();
     const double nx = w.normal.x(), ny = w.normal.y(), nz = w.normal.z();
+    const double ux = w.u_axis.x(), uy = w.u_axis.y(), uz = w.u_axis.z();
+    const double vx = w.v_axis.x(), vy = w.v_axis.y(), vz = w.v_axis.z();
+    const bool bounded = w.bounded();
     int in = 0;
 #pragma omp simd reduction(| : in)
     for (std::ptrdiff_t q = 0; q < nr; ++q) {
-      const double dist = (p.x[q] - px) * nx + (p.y[q] - py) * ny + (p.z[q] - pz) * nz;
+      const double ex = p.x[q] - px, ey = p.y[q] - py, ez = p.z[q] - pz;
+      const double dist = ex * nx + ey * ny + ez * nz;
       const double margin = 1e-9 * p.radius[q];
-      in |= int(dist < p.radius[q] * (1.0 - f) + margin && dist > -p.radius[q] - margin);
+      bool hit = dist < p.radius[q] * (1.0 - f) + margin && dist > -p.radius[q] - margin;
+      if (bounded) {  // within the wall's extent, with the same margin
+        const double u = ex * ux + ey * uy + ez * uz, v = ex * vx + ey * vy + ez * vz;
+        hit = hit && u >= w.u_min - margin && u <= w.u_max + margin && v >= w.v_min - margin &&
+              v <= w.v_max + margin;
+      }
+      in |= int(hit);
     }
     if (in) return false;
   }
