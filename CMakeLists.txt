@@ -25,11 +25,16 @@ find_package(CLI11 REQUIRED)
 find_package(ZLIB REQUIRED)
 
 # Warnings on everywhere; floating-point contraction off so that the scalar and
-# the SIMD paths of a loop give the same bits (determinism across thread counts),
-# and no errno on sqrt so that the pair loop vectorises.
+# the SIMD paths of a loop give the same bits (determinism across thread counts);
+# no errno on sqrt, and no floating-point traps (nothing here unmasks them; clang's
+# default), so that the contact and integration loops vectorise: under GCC's default
+# -ftrapping-math a loop with a select around arithmetic (the Coulomb cap, 1/m where
+# m > 0) vectorises only with masked vector division, i.e. AVX-512; on an AVX2 machine
+# every such loop ran scalar, 5-6x slower (docs/performance.md, 17 December 2026).
+# Neither flag changes a value: both only allow code to run that the scalar code skips.
 add_library(dem_options INTERFACE)
 target_compile_options(dem_options INTERFACE
-  -Wall -Wextra -Wpedantic -ffp-contract=off -fno-math-errno
+  -Wall -Wextra -Wpedantic -ffp-contract=off -fno-math-errno -fno-trapping-math
   $<$<BOOL:${DEM_NATIVE}>:-march=native>)
 if(DEM_SANITIZE OR DEM_FUZZ)
   target_compile_options(dem_options INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=undefined

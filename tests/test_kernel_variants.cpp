@@ -124,3 +124,48 @@ TEST(KernelVariants, FarPrefetchChangesNoResult) {
   ASSERT_EQ(with.size(), without.size());
   EXPECT_EQ(std::memcmp(with.data(), without.data(), with.size() * sizeof(double)), 0);
 }
+
+namespace {
+
+// A box of "soft" spheres whose walls are of a second material with other friction and
+// restitution, so that the sphere-sphere and sphere-wall rows of the table differ; with
+// `second`, one sphere is of a third material.
+std::vector<double> run_one_material(bool allow, bool second, std::int32_t* used) {
+  Simulation s;
+  const auto m = dem::test::add_material(s, "soft", 5e7, 0.3, 2500);
+  const auto w = dem::test::add_material(s, "wall", 8e7, 0.25, 2500);
+  const auto o = dem::test::add_material(s, "other", 6e7, 0.3, 2500);
+  s.materials.set_default(0.3, 0.5);
+  s.materials.set_pair(m, w, 0.1, 0.8);
+  dem::test::add_random_cloud(s, m, 8, 8, 8, 0.002, 0.003, 0.3, 21, 0.99);
+  dem::test::add_box_walls(s, w, Vec3(8, 8, 8) * 2 * 0.003 * 0.99);
+  s.walls.back().velocity = Vec3(0, 0, -0.02);
+  if (second) s.particles().material[100] = o;
+  s.params.dt = 2e-6;
+  s.params.skin = 3e-4;
+  s.params.one_material_kernel = allow;
+  s.initialise();
+  s.run(800);
+  *used = s.sphere_material();
+  auto out = dem::test::state_bits(s.particles());
+  for (const auto& wl : s.walls)
+    for (int d = 0; d < 3; ++d) out.push_back(wl.force[d]);
+  return out;
+}
+
+}  // namespace
+
+// The pair and wall loops with the coefficients of the one sphere material as constants
+// (its row with itself and with each wall's material) give the bits of the table reads.
+TEST(KernelVariants, OneMaterialKernelMatchesTheTableReads) {
+  std::int32_t used = -2;
+  const auto fast = run_one_material(true, false, &used);
+  EXPECT_EQ(used, 0);
+  const auto general = run_one_material(false, false, &used);
+  EXPECT_EQ(used, -1);
+  ASSERT_EQ(fast.size(), general.size());
+  EXPECT_EQ(std::memcmp(fast.data(), general.data(), fast.size() * sizeof(double)), 0);
+  // One sphere of another material: the table reads.
+  run_one_material(true, true, &used);
+  EXPECT_EQ(used, -1);
+}

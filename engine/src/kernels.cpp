@@ -35,8 +35,10 @@ struct SphereArrays {
 };
 
 // The pair loop. Multi: the coefficients are gathered per pair from the SoA table
-// (row-major by material pair); otherwise they are loop invariants (one material), kept in
-// scalars so that the loop vectorises.
+// (row-major by material pair); otherwise every sphere is of material `one`
+// (Simulation::sphere_material()), and the coefficients of the row one x one are loop
+// invariants, kept in scalars: no gathers (AVX2 has no masked gather, which GCC needs for
+// a coefficient read only on one side of a select, so the gathering loop ran scalar there).
 //
 // The loop runs in blocks of kPairBlock pairs. After each block's vector loop, a scalar pass
 // sums the i side of the block's pairs per sphere, in pair order from zero (the order the
@@ -51,7 +53,7 @@ constexpr std::ptrdiff_t kPairBlock = 512;
 // so R*, m* and the radii are loop constants, computed by the same expressions (the same
 // bits as reading them per pair), and the loop reads no radius or mass.
 template <bool F, bool R, bool D, bool Multi, bool Uniform>
-void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t,
+void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, std::int32_t one,
                const UniformSpheres& u, bool prefetch_far) {
   const SphereArrays a(p);
   const double u_r = u.radius, u_sum = u_r + u_r, u_r_star = u_r * u_r / (u_r + u_r);
@@ -75,7 +77,9 @@ void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t,
   const double* __restrict ccn = t.cn.data();
   const double* __restrict cct = t.ct.data();
   const double* __restrict cmu = t.mu.data();
-  const double kn0 = t.kn[0], kt0 = t.kt[0], cn0 = t.cn[0], ct0 = t.ct[0], mu0 = t.mu[0];
+  const std::size_t row = Multi ? 0 : std::size_t(one) * (nmat + 1);  // one x one
+  const double kn0 = t.kn[row], kt0 = t.kt[row], cn0 = t.cn[row], ct0 = t.ct[row],
+               mu0 = t.mu[row];
 
   // Each thread takes the pairs of its share of the spheres (partition.hpp): the kinematics
   // it reads were written by its own core.
@@ -187,10 +191,10 @@ void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t,
 template <bool F, bool R, bool D>
 void pair_kernel_impl(Simulation& s) {
   auto run = [&]<bool Multi, bool Uniform>() {
-    pair_loop<F, R, D, Multi, Uniform>(s.p_, s.pairs_, s.params.dt, s.coef_table_, s.uniform_,
-                                       s.prefetch_far_);
+    pair_loop<F, R, D, Multi, Uniform>(s.p_, s.pairs_, s.params.dt, s.coef_table_,
+                                       s.sphere_material_, s.uniform_, s.prefetch_far_);
   };
-  const bool multi = s.coef_table_.nmat != 1, uniform = s.uniform_.on;
+  const bool multi = s.sphere_material_ < 0, uniform = s.uniform_.on;
   if (multi)
     uniform ? run.template operator()<true, true>() : run.template operator()<true, false>();
   else
@@ -198,17 +202,17 @@ void pair_kernel_impl(Simulation& s) {
 }
 
 // The candidates of one wall: the wall's geometry is loop invariant, so the loop vectorises
-// like the pair loop.
-template <bool F, bool R, bool D>
+// like the pair loop; so are its coefficients when every sphere is of material `one`
+// (Multi false, as in the pair loop).
+template <bool F, bool R, bool D, bool Multi>
 void wall_loop(const ParticleStore& p, WallContactList& wc, const PlanarWall& w, std::int32_t begin,
-               std::int32_t end, const CoefTable& t, double dt) {
+               std::int32_t end, const CoefTable& t, std::int32_t one, double dt) {
   const double px = w.point.x(), py = w.point.y(), pz = w.point.z();
   const double nx = w.normal.x(), ny = w.normal.y(), nz = w.normal.z();
   const double ux = w.u_axis.x(), uy = w.u_axis.y(), uz = w.u_axis.z();
   const double qx = w.v_axis.x(), qy = w.v_axis.y(), qz = w.v_axis.z();
   const double wvx = w.velocity.x(), wvy = w.velocity.y(), wvz = w.velocity.z();
   const double u_min = w.u_min, u_max = w.u_max, v_min = w.v_min, v_max = w.v_max;
-  const bool bounded = w.bounded();
   const std::uint32_t nmat = t.nmat, wmat = w.material;
   const SphereArrays a(p);
   const std::int32_t* __restrict part = wc.particle.data();
@@ -226,24 +230,26 @@ void wall_loop(const ParticleStore& p, WallContactList& wc, const PlanarWall& w,
   const double* __restrict ccn = t.cn.data();
   const double* __restrict cct = t.ct.data();
   const double* __restrict cmu = t.mu.data();
+  const std::size_t row = Multi ? 0 : std::size_t(one) * nmat + wmat;  // one x the wall's
+  const double kn0 = t.kn[row], kt0 = t.kt[row], cn0 = t.cn[row], ct0 = t.ct[row],
+               mu0 = t.mu[row];
   // Each thread takes the candidates whose sphere it owns (candidates are sorted by sphere):
   // the kinematics it reads were written by its own core.
   const auto [own_a, own_b] = static_share(std::ptrdiff_t(p.n_real));
   const std::int32_t* first = std::lower_bound(part + begin, part + end, std::int32_t(own_a));
   const std::int32_t* last = std::lower_bound(first, part + end, std::int32_t(own_b));
-  const std::int32_t c0 = std::int32_t(first - part), c1 = std::int32_t(last - part);
+  const std::ptrdiff_t c0 = first - part, c1 = last - part;
 #pragma omp simd
-  for (std::int32_t c = c0; c < c1; ++c) {
+  for (std::ptrdiff_t c = c0; c < c1; ++c) {
     const std::int32_t i = part[c];
     const double ex = a.x[i] - px, ey = a.y[i] - py, ez = a.z[i] - pz;
     const double dist = ex * nx + ey * ny + ez * nz;
-    double delta = a.rad[i] - dist;
-    if (bounded) {
-      const double u = ex * ux + ey * uy + ez * uz;
-      const double v = ex * qx + ey * qy + ez * qz;
-      const bool inside = u >= u_min && u <= u_max && v >= v_min && v <= v_max;
-      delta = inside ? delta : -1.0;
-    }
+    // The extent test always runs (an unbounded wall's limits are infinite): a branch on
+    // `bounded` here kept GCC from vectorising the loop for AVX2.
+    const double u = ex * ux + ey * uy + ez * uz;
+    const double v = ex * qx + ey * qy + ez * qz;
+    const bool inside = u >= u_min && u <= u_max && v >= v_min && v <= v_max;
+    const double delta = inside ? a.rad[i] - dist : -1.0;
     const double arm = a.rad[i] - 0.5 * delta;
     double wrx = 0, wry = 0, wrz = 0;
     if constexpr (R) {
@@ -252,8 +258,11 @@ void wall_loop(const ParticleStore& p, WallContactList& wc, const PlanarWall& w,
       wrz = arm * a.wz[i];
     }
     const double m_star = a.im[i] > 0.0 ? 1.0 / a.im[i] : 0.0;
-    const std::uint32_t m = a.mat[i] * nmat + wmat;
-    const ContactCoef cf{ckn[m], ckt[m], ccn[m], cct[m], cmu[m]};
+    ContactCoef cf{kn0, kt0, cn0, ct0, mu0};
+    if constexpr (Multi) {
+      const std::uint32_t m = a.mat[i] * nmat + wmat;
+      cf = ContactCoef{ckn[m], ckt[m], ccn[m], cct[m], cmu[m]};
+    }
     double s0 = sx[c], s1 = sy[c], s2 = sz[c];
     const ContactForce f =
         hertz_mindlin<F, R, D>(nx, ny, nz, delta, a.vx[i] - wvx, a.vy[i] - wvy, a.vz[i] - wvz, wrx,
@@ -275,9 +284,15 @@ void wall_loop(const ParticleStore& p, WallContactList& wc, const PlanarWall& w,
 template <bool F, bool R, bool D>
 void wall_kernel_impl(Simulation& s) {
   WallContactList& wc = s.wall_contacts_;
-  for (std::size_t w = 0; w < s.walls.size(); ++w)
-    wall_loop<F, R, D>(s.p_, wc, s.walls[w], wc.wall_begin[w], wc.wall_begin[w + 1], s.coef_table_,
-                       s.params.dt);
+  const std::int32_t one = s.sphere_material_;
+  for (std::size_t w = 0; w < s.walls.size(); ++w) {
+    const auto& wall = s.walls[w];
+    const std::int32_t b = wc.wall_begin[w], e = wc.wall_begin[w + 1];
+    if (one < 0)
+      wall_loop<F, R, D, true>(s.p_, wc, wall, b, e, s.coef_table_, one, s.params.dt);
+    else
+      wall_loop<F, R, D, false>(s.p_, wc, wall, b, e, s.coef_table_, one, s.params.dt);
+  }
 }
 
 namespace {

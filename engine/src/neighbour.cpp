@@ -362,6 +362,13 @@ void Simulation::rebuild() {
 void Simulation::choose_pair_loop() {
   const ParticleStore& p = p_;
   prefetch_far_ = p.total() >= params.prefetch_from_spheres;
+  sphere_material_ = -1;
+  if (p.n_real > 0 && params.one_material_kernel) {
+    const std::uint32_t m = p.material[0];
+    bool one = true;
+    for (std::size_t q = 1; q < p.n_real && one; ++q) one = p.material[q] == m;
+    if (one) sphere_material_ = std::int32_t(m);
+  }
   uniform_ = UniformSpheres{};
   if (p.n_real == 0 || !params.uniform_spheres_kernel) return;
   const double r = p.radius[0], im = p.inv_mass[0];

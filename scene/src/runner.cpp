@@ -168,9 +168,10 @@ void write_summary(const std::string& path, const Scene& scene, const RunResult&
   const KernelFeatures k = sim.features();
   std::fprintf(f,
                "  \"kernel\": {\"friction\": %s, \"rotation\": %s, \"damping\": %s, "
-               "\"uniform_spheres\": %s, \"prefetch_far\": %s},\n",
+               "\"uniform_spheres\": %s, \"one_material\": %s, \"prefetch_far\": %s},\n",
                k.friction ? "true" : "false", k.rotation ? "true" : "false",
                k.damping ? "true" : "false", sim.uniform_spheres().on ? "true" : "false",
+               sim.sphere_material() >= 0 ? "true" : "false",
                sim.prefetches_far() ? "true" : "false");
   std::fprintf(f, "  \"walls\": {");
   for (std::size_t w = 0; w < sim.walls.size(); ++w) {

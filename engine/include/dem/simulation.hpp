@@ -73,6 +73,9 @@ struct SimulationParams {
   // The pair loop with one radius and mass as constants when every sphere has them (the same
   // results; false forces the per-pair reads, for tests).
   bool uniform_spheres_kernel = true;
+  // The contact loops with the coefficients as constants when every sphere is of one
+  // material (the same results; false forces the per-contact table reads, for tests).
+  bool one_material_kernel = true;
   // From this many spheres (with ghosts) on, the pair loop prefetches the kinematics of the j
   // that are far from i along the space-filling curve, a block ahead: measured faster at
   // 64k and 256k spheres, slower at 4k and 16k, where the arrays are in the caches
@@ -147,6 +150,9 @@ class Simulation {
   KernelFeatures features() const { return features_; }
   /// Whether the pair loop runs with one radius and mass as constants (since the last rebuild).
   const UniformSpheres& uniform_spheres() const { return uniform_; }
+  /// The one material of every sphere (the contact loops then read their coefficients as
+  /// constants), or -1 when they differ.
+  std::int32_t sphere_material() const { return sphere_material_; }
   /// Whether the pair loop prefetches its far j (SimulationParams::prefetch_from_spheres).
   bool prefetches_far() const { return prefetch_far_; }
   /// Overrides the kernel chosen from the scene (for tests and benchmarks).
@@ -247,6 +253,7 @@ class Simulation {
   std::vector<ContactCoef> coef_;  // per material pair, row-major
   CoefTable coef_table_;           // the same as a struct of arrays, for the pair loop
   UniformSpheres uniform_;         // one radius and mass: the pair loop's constants
+  std::int32_t sphere_material_ = -1;  // every sphere's one material, or -1: the loops' rows
   bool prefetch_far_ = false;      // the pair loop prefetches its far j (large scenes)
   void choose_pair_loop();         // uniform_ and prefetch_far_, at every rebuild and restart
   // The ghosts of real p, listed by owner: indices n_real + [ghost_begin_[p], ghost_begin_[p+1]).
