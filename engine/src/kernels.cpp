@@ -78,8 +78,7 @@ void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, st
   const double* __restrict cct = t.ct.data();
   const double* __restrict cmu = t.mu.data();
   const std::size_t row = Multi ? 0 : std::size_t(one) * (nmat + 1);  // one x one
-  const double kn0 = t.kn[row], kt0 = t.kt[row], cn0 = t.cn[row], ct0 = t.ct[row],
-               mu0 = t.mu[row];
+  const double kn0 = t.kn[row], kt0 = t.kt[row], cn0 = t.cn[row], ct0 = t.ct[row], mu0 = t.mu[row];
 
   // Each thread takes the pairs of its share of the spheres (partition.hpp): the kinematics
   // it reads were written by its own core.
@@ -231,8 +230,7 @@ void wall_loop(const ParticleStore& p, WallContactList& wc, const PlanarWall& w,
   const double* __restrict cct = t.ct.data();
   const double* __restrict cmu = t.mu.data();
   const std::size_t row = Multi ? 0 : std::size_t(one) * nmat + wmat;  // one x the wall's
-  const double kn0 = t.kn[row], kt0 = t.kt[row], cn0 = t.cn[row], ct0 = t.ct[row],
-               mu0 = t.mu[row];
+  const double kn0 = t.kn[row], kt0 = t.kt[row], cn0 = t.cn[row], ct0 = t.ct[row], mu0 = t.mu[row];
   // Each thread takes the candidates whose sphere it owns (candidates are sorted by sphere):
   // the kinematics it reads were written by its own core.
   const auto [own_a, own_b] = static_share(std::ptrdiff_t(p.n_real));
