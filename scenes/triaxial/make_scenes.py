@@ -116,6 +116,9 @@ SCENES = [
     scene(f"fbd-{f}", f"Monodisperse quadrant, periodic, sphere-platen friction {f}",
           "Fig. 5b, Fig. 6", fbd=f) for f in (0, 0.05, 0.1, 0.3)
 ] + [
+    scene("mono-periodic-dense", "Monodisperse quadrant, periodic, the specimen expanded "
+          "without friction (e0 0.592; a sensitivity run)", "Fig. 4a, generation protocol",
+          specimen="mono-quadrant-dense"),
     scene("mono-periodic-10k", "10,000-sphere monodisperse quadrant, periodic boundaries",
           "the 10,000-sphere check of the circumferential boundaries",
           specimen="mono-quadrant-10k"),
