@@ -255,7 +255,7 @@ class Simulation {
   UniformSpheres uniform_;             // one radius and mass: the pair loop's constants
   std::int32_t sphere_material_ = -1;  // every sphere's one material, or -1: the loops' rows
   bool prefetch_far_ = false;          // the pair loop prefetches its far j (large scenes)
-  void choose_pair_loop();             // uniform_ and prefetch_far_, at every rebuild and restart
+  void choose_pair_loop();  // uniform_, sphere_material_, prefetch_far_: each rebuild, restart
   // The ghosts of real p, listed by owner: indices n_real + [ghost_begin_[p], ghost_begin_[p+1]).
   std::vector<std::int32_t> ghost_begin_;
   // The halo slots that thread t refreshes: [halo_begin_[t], halo_begin_[t+1]), for a team of
