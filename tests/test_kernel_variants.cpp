@@ -23,6 +23,14 @@ void boxed_cloud(Simulation& s, double mu, double e, int n, double rmin, double 
   s.params.skin = 3e-4;
 }
 
+// The spheres' state and the walls' forces, as bits.
+std::vector<double> state_and_wall_bits(Simulation& s) {
+  auto out = dem::test::state_bits(s.particles());
+  for (const auto& w : s.walls)
+    for (int d = 0; d < 3; ++d) out.push_back(w.force[d]);
+  return out;
+}
+
 std::vector<double> run(double mu, double e, bool force_general, KernelFeatures* chosen) {
   Simulation s;
   boxed_cloud(s, mu, e, 8, 0.002, 0.003, 21);
@@ -30,10 +38,7 @@ std::vector<double> run(double mu, double e, bool force_general, KernelFeatures*
   s.initialise();
   if (chosen) *chosen = s.features();
   s.run(800);
-  auto out = dem::test::state_bits(s.particles());
-  for (const auto& w : s.walls)
-    for (int d = 0; d < 3; ++d) out.push_back(w.force[d]);
-  return out;
+  return state_and_wall_bits(s);
 }
 
 }  // namespace
@@ -132,25 +137,17 @@ namespace {
 // `second`, one sphere is of a third material.
 std::vector<double> run_one_material(bool allow, bool second, std::int32_t* used) {
   Simulation s;
-  const auto m = dem::test::add_material(s, "soft", 5e7, 0.3, 2500);
+  boxed_cloud(s, 0.3, 0.5, 8, 0.002, 0.003, 21);  // material 0, "soft"
   const auto w = dem::test::add_material(s, "wall", 8e7, 0.25, 2500);
   const auto o = dem::test::add_material(s, "other", 6e7, 0.3, 2500);
-  s.materials.set_default(0.3, 0.5);
-  s.materials.set_pair(m, w, 0.1, 0.8);
-  dem::test::add_random_cloud(s, m, 8, 8, 8, 0.002, 0.003, 0.3, 21, 0.99);
-  dem::test::add_box_walls(s, w, Vec3(8, 8, 8) * 2 * 0.003 * 0.99);
-  s.walls.back().velocity = Vec3(0, 0, -0.02);
+  s.materials.set_pair(0, w, 0.1, 0.8);
+  for (auto& wl : s.walls) wl.material = w;
   if (second) s.particles().material[100] = o;
-  s.params.dt = 2e-6;
-  s.params.skin = 3e-4;
   s.params.one_material_kernel = allow;
   s.initialise();
   s.run(800);
   *used = s.sphere_material();
-  auto out = dem::test::state_bits(s.particles());
-  for (const auto& wl : s.walls)
-    for (int d = 0; d < 3; ++d) out.push_back(wl.force[d]);
-  return out;
+  return state_and_wall_bits(s);
 }
 
 }  // namespace
