@@ -15,7 +15,7 @@ TEMPLATE = """\
 # Cui, O'Sullivan & O'Neill (2007), "Validation of the test environment" ({figure}).
 # Grade 25 chrome steel spheres (G = 79 GPa, nu = 0.28, 7800 kg/m^3); inter-sphere friction
 # fbb = {fbb}, sphere-platen friction fbd = {fbd}{walls_note}; the stress-controlled Voronoi
-# membrane at 80 kPa; isotropic consolidation, then shearing by {platens_text} to 15% axial
+# membrane at {pressure_kpa} kPa; isotropic consolidation, then shearing by {platens_text} to 15% axial
 # strain. The rate follows from the inertial number I = rate d sqrt(rho/sigma3).
 # Specimen: specimens/{specimen}.xyzr (dem generate specimens/{specimen}.toml).
 
@@ -62,7 +62,7 @@ normal = [0.0, 0.0, -1.0]
 material = "platen"
 
 [membrane]
-pressure = 8.0e4
+pressure = {pressure}
 stress_tolerance = 0.02
 
 [triaxial.consolidation]
@@ -88,7 +88,8 @@ WALL_PAIR = '\n[[contact.pair]]\nmaterials = ["steel", "radial-wall"]\nfriction 
 
 
 def scene(name, title, figure, specimen="mono-quadrant", fbb=0.096, fbd=0.228, walls=None,
-          boundary=PERIODIC, platens="top", dump_interval=100000, macro_interval=5000):
+          boundary=PERIODIC, platens="top", dump_interval=100000, macro_interval=5000,
+          pressure="8.0e4"):
     return name, TEMPLATE.format(
         name=name, title=title, figure=figure, specimen=specimen, fbb=fbb, fbd=fbd,
         walls_note="" if walls is None else f", sphere-radial-wall friction {walls}",
@@ -97,7 +98,8 @@ def scene(name, title, figure, specimen="mono-quadrant", fbb=0.096, fbd=0.228, w
         boundary=WALLS if walls is not None else boundary,
         platens=platens,
         platens_text="both platens" if platens == "both" else "the top platen",
-        dump_interval=dump_interval, macro_interval=macro_interval)
+        dump_interval=dump_interval, macro_interval=macro_interval,
+        pressure=pressure, pressure_kpa=f"{float(pressure) / 1e3:g}")
 
 
 SCENES = [
@@ -119,6 +121,13 @@ SCENES = [
     scene("mono-periodic-dense", "Monodisperse quadrant, periodic, the specimen expanded "
           "without friction (e0 0.592; a sensitivity run)", "Fig. 4a, generation protocol",
           specimen="mono-quadrant-dense"),
+    # The paper's DEM specimens came into equilibrium at the void ratio under 3000 kPa (its
+    # "Specimen generation" paragraph): the default specimen sheared at that pressure instead
+    # of the laboratory's 80 kPa. The rate for the same inertial number is sqrt(3000/80) = 6.1
+    # times higher, so macro.csv rows every 1,000 steps keep about 0.16% axial strain apart.
+    scene("mono-periodic-3000kpa", "Monodisperse quadrant, periodic, consolidated and sheared "
+          "at the generation pressure of 3000 kPa (a sensitivity run)",
+          "Table 1, confining pressure", pressure="3.0e6", macro_interval=1000),
     scene("mono-periodic-10k", "10,000-sphere monodisperse quadrant, periodic boundaries",
           "the 10,000-sphere check of the circumferential boundaries",
           specimen="mono-quadrant-10k"),
