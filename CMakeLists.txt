@@ -49,6 +49,12 @@ if(DEM_FUZZ)
   # The libraries get the fuzzer's coverage instrumentation; fuzz/ links the driver.
   target_compile_options(dem_options INTERFACE -fsanitize=fuzzer-no-link)
 endif()
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND (DEM_TSAN OR DEM_FUZZ))
+  # The `omp simd` loops are tuned for GCC, the release compiler; clang does not vectorise the
+  # wall, kick and stability loops (even at -O3) nor, instrumented, the pair loop, and says so
+  # per instance. These builds check correctness, not speed: the hint is left out of them.
+  target_compile_options(dem_options INTERFACE -Wno-pass-failed)
+endif()
 
 add_subdirectory(toml)
 add_subdirectory(dumpfile)
