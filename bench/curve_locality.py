@@ -7,11 +7,16 @@ size 2 r_max + skin, engine/src/neighbour.cpp) and along a Hilbert curve over th
 spheres are at least 100, 1,000, 10,000 and 100,000 places apart. Far pairs read kinematics
 and forces that are no longer in the caches.
     /usr/bin/python3 bench/curve_locality.py PACKING.xyzr [SKIN]      (x y z r per line)
+Needs Debian's python3-numpy and python3-scipy.
 """
 import sys
 
-import numpy as np
-from scipy.spatial import cKDTree
+try:
+    import numpy as np
+    from scipy.spatial import cKDTree
+except ImportError as e:
+    sys.exit(f"curve_locality.py: {e}; apt-get install python3-numpy python3-scipy, "
+             "and run it with /usr/bin/python3")
 
 
 def spread(v):  # the low 10 bits of v, two zero bits between each (as spread10)
