@@ -5,8 +5,9 @@
 # mean, standard deviation and range, against the unperturbed run when RUNS holds it. The
 # scatter is the resolution of every comparison of one run with another or with the paper.
 #   SEEDS="1 2 3" tools/validation/run_scatter.sh [scene-name]     (default mono-periodic)
-# About 4-5 minutes per 3,850-sphere run on 2 cores; runs go to RUNS/scatter/NAME-seedS and
-# are not redone when their summary.json exists.
+# About 3.5-5 minutes per 3,850-sphere run on 2 cores; runs go to RUNS/scatter/NAME-seedS and
+# are not redone when their summary.json exists. The perturbation is the one of
+# bench/time_vs_error.cpp's perturbed_copy (same rule, another random stream).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 name=${1:-mono-periodic}
@@ -25,9 +26,10 @@ for s in $seeds; do
 import os, random, re, sys
 scene, dst, amp, seed = sys.argv[1], sys.argv[2], float(sys.argv[3]), int(sys.argv[4])
 text = open(scene).read()
-m = re.search(r'^file = "([^"]+)"', text, re.M)
+section = re.search(r'^\[particles\]\s*$', text, re.M)
+m = re.compile(r'^file = "([^"]+)"', re.M).search(text, section.end()) if section else None
 if not m:
-    sys.exit(f"run_scatter: {scene}: no [particles] file key")
+    sys.exit(f"run_scatter: {scene}: no file key in [particles]")
 src = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(scene)), m.group(1)))
 pfile = dst[:-5] + ".xyzr"
 rng = random.Random(seed)
@@ -56,6 +58,9 @@ runs, name, seeds = sys.argv[1], sys.argv[2], sys.argv[3:]
 def load(p):
     return json.load(open(p)) if os.path.exists(p) else None
 rows = [(f"seed {s}", load(f"{runs}/scatter/{name}-seed{s}/summary.json")) for s in seeds]
+missing = [label for label, s in rows if s is None]
+if missing:
+    sys.exit(f"run_scatter: no summary.json for {', '.join(missing)} in {runs}/scatter")
 base = load(f"{runs}/{name}/summary.json")
 print(f"| run of {name} | phi'peak, no correction | area corrected | at axial strain | e0 |")
 print("|---|---|---|---|---|")
