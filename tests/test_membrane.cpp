@@ -20,16 +20,48 @@ TEST(MembraneSelection, OuterNeighbourExcludesLoneOuterSphereIncluded) {
   // neighbour further out (rho 9), that neighbour (rho 10.5) and a lone outer sphere (rho 10).
   const std::vector<double> rho{5.0, 9.0, 10.5, 10.0}, z{0.0, 0.0, 0.0, 5.0}, r(4, 1.0);
   const std::vector<bool> outer{false, true, false, false};
-  const auto in = membrane::select_membrane(rho, z, r, outer, 2.0);
+  const std::vector<double> phi(4, 0.0);
+  const membrane::SelectionSector one_slice{0.01, false};
+  const auto in = membrane::select_membrane(rho, phi, z, r, outer, 2.0, one_slice);
   EXPECT_FALSE(in[0]) << "inside the zone: not a membrane sphere";
   EXPECT_FALSE(in[1]) << "it has a neighbour further out";
   EXPECT_TRUE(in[2]);
   EXPECT_TRUE(in[3]) << "a lone outer sphere is a membrane sphere";
   // The zone follows the envelope per band: a necked band still has its membrane.
   const std::vector<double> rho2{10.0, 6.0, 10.0}, z2{0.0, 10.0, 20.0};
-  const auto in2 = membrane::select_membrane(rho2, z2, std::vector<double>(3, 1.0),
-                                             std::vector<bool>(3, false), 2.0);
+  const auto in2 =
+      membrane::select_membrane(rho2, std::vector<double>(3, 0.0), z2, std::vector<double>(3, 1.0),
+                                std::vector<bool>(3, false), 2.0, one_slice);
   EXPECT_TRUE(in2[0] && in2[1] && in2[2]);
+}
+
+TEST(MembraneSelection, ZoneFollowsTheEnvelopeAroundTheCircumference) {
+  // A full ring of r = 1 spheres at one height, round (rho 20) but for one sphere that
+  // stands 3 out (rho 23), and an inner ring at rho 17 that has no outward contacts (a
+  // rattler layer, say). With zone thickness 2, an envelope taken over the whole
+  // circumference (24) would leave the ring opposite the outlier out of the membrane; the
+  // local envelope keeps every outer sphere in it and every inner sphere out.
+  std::vector<double> rho, phi, z, r;
+  const int n = 60;
+  for (int k = 0; k < n; ++k) {
+    const double a = 2.0 * std::numbers::pi * (k + 0.5) / n;
+    rho.push_back(k == 0 ? 23.0 : 20.0), phi.push_back(a), z.push_back(0.0), r.push_back(1.0);
+    rho.push_back(17.0), phi.push_back(a), z.push_back(0.0), r.push_back(1.0);
+  }
+  const std::vector<bool> outer(rho.size(), false);
+  const auto in = membrane::select_membrane(
+      rho, phi, z, r, outer, 2.0, membrane::SelectionSector{2.0 * std::numbers::pi, true});
+  for (std::size_t q = 0; q < rho.size(); ++q) {
+    const double a = phi[q];
+    const bool near_outlier = a < 0.6 || a > 2.0 * std::numbers::pi - 0.6;
+    if (rho[q] > 18.0 && !near_outlier) {
+      EXPECT_TRUE(in[q]) << "outer sphere at phi " << a;
+    }
+    if (rho[q] < 18.0) {
+      EXPECT_FALSE(in[q]) << "inner sphere at phi " << a;
+    }
+  }
+  EXPECT_TRUE(in[0]) << "the outlier itself";
 }
 
 namespace {

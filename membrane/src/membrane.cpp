@@ -11,30 +11,52 @@
 
 namespace dem::membrane {
 
-std::vector<bool> select_membrane(const std::vector<double>& rho, const std::vector<double>& z,
-                                  const std::vector<double>& r,
+std::vector<bool> select_membrane(const std::vector<double>& rho, const std::vector<double>& phi,
+                                  const std::vector<double>& z, const std::vector<double>& r,
                                   const std::vector<bool>& has_outer_neighbour,
-                                  double zone_thickness) {
+                                  double zone_thickness, const SelectionSector& sector) {
   const std::size_t n = rho.size();
   std::vector<bool> out(n, false);
   if (n == 0) return out;
   const double d = zone_thickness;
-  // The outer envelope per band of height d (with its neighbour bands, so that the zone
-  // follows a bulging or necking specimen smoothly).
-  double zmin = *std::min_element(z.begin(), z.end());
+  // The outer envelope per patch of the surface, d high and about d wide (or the whole
+  // circumference wide), with its neighbour patches, so that the zone follows a bulging or
+  // necking specimen, and with patches one that is not quite round, smoothly. (An envelope
+  // per height band over the whole circumference puts the zone's inner edge, in the full
+  // cylinder, through the outer layer on the flatter sides: spheres there fall in and out of
+  // the membrane as they move, and the membrane pumps energy into them; docs/validation.md,
+  // "The full cylinder".)
+  const double zmin = *std::min_element(z.begin(), z.end());
+  double edge = 0.0;
+  for (std::size_t q = 0; q < n; ++q) edge = std::max(edge, rho[q] + r[q]);
   const auto band = [&](double zz) { return static_cast<long>(std::floor((zz - zmin) / d)); };
   long nb = 0;
   for (std::size_t q = 0; q < n; ++q) nb = std::max(nb, band(z[q]) + 1);
-  std::vector<double> env(std::size_t(nb), 0.0);
+  const long ns =
+      sector.patches ? std::max(1L, static_cast<long>(std::floor(sector.theta * edge / d))) : 1;
+  const auto slice = [&](double ph) {
+    return std::clamp(static_cast<long>(std::floor(ph / sector.theta * double(ns))), 0L, ns - 1);
+  };
+  std::vector<double> env(std::size_t(nb * ns), 0.0);
+  const auto at = [&](long b, long s) -> double& { return env[std::size_t(b * ns + s)]; };
   for (std::size_t q = 0; q < n; ++q) {
-    const long b = band(z[q]);
-    env[std::size_t(b)] = std::max(env[std::size_t(b)], rho[q] + r[q]);
+    double& e = at(band(z[q]), slice(phi[q]));
+    e = std::max(e, rho[q] + r[q]);
   }
   for (std::size_t q = 0; q < n; ++q) {
-    const long b = band(z[q]);
-    double e = env[std::size_t(b)];
-    if (b > 0) e = std::max(e, env[std::size_t(b - 1)]);
-    if (b + 1 < nb) e = std::max(e, env[std::size_t(b + 1)]);
+    const long b = band(z[q]), s = slice(phi[q]);
+    double e = 0.0;
+    for (long db = -1; db <= 1; ++db) {
+      if (b + db < 0 || b + db >= nb) continue;
+      for (long ds = -1; ds <= 1; ++ds) {
+        long t = s + ds;
+        if (t < 0 || t >= ns) {
+          if (!sector.periodic) continue;
+          t = (t + ns) % ns;
+        }
+        e = std::max(e, at(b + db, t));
+      }
+    }
     out[q] = rho[q] + r[q] >= e - d && !has_outer_neighbour[q];
   }
   return out;
@@ -48,6 +70,13 @@ Membrane::Membrane(const MembraneParams& p) : p_(p) {
 namespace {
 double wedge_angle(int sectors) {
   return 2.0 * std::numbers::pi / sectors;
+}
+
+// The angle of (x, y) in [0, theta): the wedge's spheres are wrapped into it already.
+double unrolled_angle(double x, double y, double theta) {
+  double phi = std::atan2(y, x);
+  if (phi < 0.0) phi += 2.0 * std::numbers::pi;
+  return std::fmod(phi, theta);
 }
 
 // The cells on S': periodic along s, or, between rigid radial walls, clipped at s = 0 and
@@ -149,13 +178,15 @@ void Membrane::update(Simulation& sim, const std::string& trigger) {
     const std::size_t owner = std::size_t(j) < nr ? std::size_t(j) : p.ghost_owner[j - nr];
     if ((-n).dot(radial_unit(std::size_t(j))) > cos_out) outer[owner] = true;
   }
-  std::vector<double> rho(nr), z(nr), r(nr);
+  std::vector<double> rho(nr), phi(nr), z(nr), r(nr);
+  const SelectionSector sector{wedge_angle(p_.sectors), !p_.radial_walls, p_.patch_envelope};
   for (std::size_t q = 0; q < nr; ++q) {
     rho[q] = std::hypot(p.x[q], p.y[q]);
+    phi[q] = unrolled_angle(p.x[q], p.y[q], sector.theta);
     z[q] = p.z[q];
     r[q] = p.radius[q];
   }
-  const std::vector<bool> in = select_membrane(rho, z, r, outer, d);
+  const std::vector<bool> in = select_membrane(rho, phi, z, r, outer, d, sector);
   members_.clear();
   double rsum = 0.0;
   for (std::size_t q = 0; q < nr; ++q)

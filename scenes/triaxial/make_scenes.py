@@ -63,7 +63,7 @@ material = "platen"
 
 [membrane]
 pressure = {pressure}
-stress_tolerance = 0.02
+stress_tolerance = 0.02{envelope_line}
 
 [triaxial.consolidation]
 platens = "{platens}"
@@ -89,7 +89,7 @@ WALL_PAIR = '\n[[contact.pair]]\nmaterials = ["steel", "radial-wall"]\nfriction 
 
 def scene(name, title, figure, specimen="mono-quadrant", fbb=0.096, fbd=0.228, walls=None,
           boundary=PERIODIC, platens="top", dump_interval=100000, macro_interval=5000,
-          pressure="8.0e4"):
+          pressure="8.0e4", envelope="band"):
     return name, TEMPLATE.format(
         name=name, title=title, figure=figure, specimen=specimen, fbb=fbb, fbd=fbd,
         walls_note="" if walls is None else f", sphere-radial-wall friction {walls}",
@@ -99,7 +99,8 @@ def scene(name, title, figure, specimen="mono-quadrant", fbb=0.096, fbd=0.228, w
         platens=platens,
         platens_text="both platens" if platens == "both" else "the top platen",
         dump_interval=dump_interval, macro_interval=macro_interval,
-        pressure=pressure, pressure_kpa=f"{float(pressure) / 1e3:g}")
+        pressure=pressure, pressure_kpa=f"{float(pressure) / 1e3:g}",
+        envelope_line="" if envelope == "band" else f'\nenvelope = "{envelope}"')
 
 
 SCENES = [
@@ -134,6 +135,15 @@ SCENES = [
     scene("mono-cylinder", "Full monodisperse cylinder (no periodic boundaries needed)",
           "the full-cylinder equivalent of the quadrant", specimen="mono-cylinder",
           boundary=""),
+    # The membrane's zone from the envelope per patch of the surface instead of per height
+    # band (docs/validation.md, "The full cylinder"): the quadrant and the full cylinder,
+    # each from a specimen generated with the same rule.
+    scene("mono-periodic-patch", "Monodisperse quadrant, periodic, the membrane zone per "
+          "patch of the surface", "Fig. 4a, membrane zone rule",
+          specimen="mono-quadrant-patch", envelope="patch"),
+    scene("mono-cylinder-patch", "Full monodisperse cylinder, the membrane zone per patch of "
+          "the surface", "the full-cylinder equivalent of the quadrant, membrane zone rule",
+          specimen="mono-cylinder-patch", boundary="", envelope="patch"),
 ]
 
 if __name__ == "__main__":

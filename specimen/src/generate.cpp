@@ -85,6 +85,7 @@ Expanded expand(const GenerateSpec& s, const Packing& pk, const std::vector<doub
   mpar.pressure = s.pressure;
   mpar.sectors = d.sectors >= 3 ? d.sectors : 1;
   mpar.radial_walls = d.radial_walls;
+  mpar.patch_envelope = s.patch_envelope;
   mpar.bottom_wall = kBottom;
   mpar.top_wall = kTop;
   auto mem = std::make_shared<membrane::Membrane>(mpar);

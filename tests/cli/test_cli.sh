@@ -83,6 +83,10 @@ printf '[specimen]\nradius = 0.02\nheight = 0.05\nvoid_ratio = 0.6\nradii = [0.0
 "$dem" generate "$tmp/bad_spec.toml" --out "$tmp/x.xyzr" 2>"$tmp/err"; rc=$?
 check "bad spec exit code 2 (got $rc)" test $rc -eq 2
 check "bad spec message names the key" grep -q "bad_spec.toml:6: \[specimen\] key 'sectors'" "$tmp/err"
+printf '[specimen]\nradius = 0.02\nheight = 0.05\nvoid_ratio = 0.6\nradii = [0.0025]\n[material]\nshear_modulus = 1e9\npoisson_ratio = 0.3\ndensity = 1000\n[generation]\nenvelope = "ring"\n' > "$tmp/bad_env.toml"
+"$dem" generate "$tmp/bad_env.toml" --out "$tmp/x.xyzr" 2>"$tmp/err"; rc=$?
+check "bad envelope exit code 2 (got $rc)" test $rc -eq 2
+check "bad envelope message names the key" grep -q "bad_env.toml:11: \[generation\] key 'envelope': expected \"band\" or \"patch\", got \"ring\"" "$tmp/err"
 "$dem" analyze macro "$tmp/t1" 2>"$tmp/err"; rc=$?
 check "analyze macro without macro.csv (exit $rc)" test $rc -eq 2
 check "analyze macro message" grep -q "macro.csv: not found" "$tmp/err"

@@ -183,7 +183,8 @@ def main():
           "envelope: no correction / corrected | platen imbalance | spheres | run time |",
           "|---|---|---|---|---|---|---|---|"]
     others = ["fbb-0.178", "fbb-0.268", "fbd-0", "fbd-0.05", "fbd-0.1", "fbd-0.3",
-              "mono-periodic-dense", "mono-periodic-3000kpa", "mono-periodic-10k", "mono-cylinder"]
+              "mono-periodic-dense", "mono-periodic-3000kpa", "mono-periodic-10k", "mono-cylinder",
+              "mono-periodic-patch", "mono-cylinder-patch"]
     for name in ["mono-periodic", "poly-periodic"] + others:
         s = load(a.runs, name)
         if s:

@@ -32,6 +32,7 @@ struct MembraneParams {
   double pressure = 0.0;                      // confining pressure [Pa]
   double zone_thickness = 0.0;                // [m]; 0: one diameter of the largest sphere
   double outward_angle_deg = 45.0;            // a contact normal within this of outward excludes
+  bool patch_envelope = false;                // zone: envelope per patch, or per height band
   double displacement_limit = 0.0;            // [m]; 0: a tenth of the smallest radius
   double stress_tolerance = 0.05;             // relative |sigma_r - p| / p
   std::uint64_t check_interval = 100;         // steps between internal-stress checks
@@ -50,13 +51,26 @@ struct MembraneUpdate {
   std::string trigger;          // "start", "displacement" or "stress"
 };
 
-/// Pure selection rule, for tests and tools: membrane spheres among `candidates`.
-/// rho: radial distance of each sphere centre; r: radius; outward[k]: true when sphere k has
-/// a contact whose normal points radially outwards (within the angle).
-std::vector<bool> select_membrane(const std::vector<double>& rho, const std::vector<double>& z,
-                                  const std::vector<double>& r,
+/// The surface a selection works on: the angle phi of every sphere lies in [0, theta), and
+/// periodic says whether phi = 0 and phi = theta are the same place (a periodic wedge or the
+/// full cylinder) or rigid radial walls.
+struct SelectionSector {
+  double theta = 2.0 * 3.14159265358979323846;
+  bool periodic = true;
+  bool patches = true;  // false: one patch per height band, the whole circumference
+};
+
+/// Pure selection rule, for tests and tools: the membrane spheres. rho, phi, z: each sphere
+/// centre's cylindrical coordinates; r: radius; has_outer_neighbour[k]: sphere k has a contact
+/// whose normal points radially outwards (within the angle). A sphere is a membrane sphere
+/// when it has no such contact and its outer edge rho + r lies within zone_thickness of the
+/// outer envelope around it: the largest rho + r over its patch of the surface and the
+/// patches next to it, each about zone_thickness high and (sector.patches) as wide, or
+/// (!sector.patches) the whole circumference wide: the height bands of the first rule.
+std::vector<bool> select_membrane(const std::vector<double>& rho, const std::vector<double>& phi,
+                                  const std::vector<double>& z, const std::vector<double>& r,
                                   const std::vector<bool>& has_outer_neighbour,
-                                  double zone_thickness);
+                                  double zone_thickness, const SelectionSector& sector);
 
 class Membrane : public ForceContributor {
  public:
