@@ -144,6 +144,9 @@ SCENES = [
     scene("mono-cylinder-patch", "Full monodisperse cylinder, the membrane zone per patch of "
           "the surface", "the full-cylinder equivalent of the quadrant, membrane zone rule",
           specimen="mono-cylinder-patch", boundary="", envelope="patch"),
+    scene("poly-periodic-patch", "Polydisperse quadrant, periodic, the membrane zone per patch "
+          "of the surface", "Fig. 4b, membrane zone rule", specimen="poly-quadrant-patch",
+          envelope="patch"),
 ]
 
 if __name__ == "__main__":
