@@ -147,6 +147,11 @@ SCENES = [
     scene("poly-periodic-patch", "Polydisperse quadrant, periodic, the membrane zone per patch "
           "of the surface", "Fig. 4b, membrane zone rule", specimen="poly-quadrant-patch",
           envelope="patch"),
+] + [
+    scene(f"walls-fbd{f}-patch", f"Monodisperse quadrant between rigid radial walls, wall "
+          f"friction {f}, both platens moving, the membrane zone per patch of the surface",
+          "Fig. 7, membrane zone rule", specimen="mono-quadrant-walls-patch", walls=f,
+          platens="both", envelope="patch") for f in (0, 0.096, 0.228)
 ]
 
 if __name__ == "__main__":

@@ -184,7 +184,8 @@ def main():
           "|---|---|---|---|---|---|---|---|"]
     others = ["fbb-0.178", "fbb-0.268", "fbd-0", "fbd-0.05", "fbd-0.1", "fbd-0.3",
               "mono-periodic-dense", "mono-periodic-3000kpa", "mono-periodic-10k", "mono-cylinder",
-              "mono-periodic-patch", "mono-cylinder-patch", "poly-periodic-patch"]
+              "mono-periodic-patch", "mono-cylinder-patch", "poly-periodic-patch",
+              "walls-fbd0-patch", "walls-fbd0.096-patch", "walls-fbd0.228-patch"]
     for name in ["mono-periodic", "poly-periodic"] + others:
         s = load(a.runs, name)
         if s:
