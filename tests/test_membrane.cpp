@@ -62,6 +62,10 @@ TEST(MembraneSelection, ZoneFollowsTheEnvelopeAroundTheCircumference) {
     }
   }
   EXPECT_TRUE(in[0]) << "the outlier itself";
+  // The band rule (one patch round the circumference) leaves the ring opposite out.
+  const auto band = membrane::select_membrane(
+      rho, phi, z, r, outer, 2.0, membrane::SelectionSector{2.0 * std::numbers::pi, true, false});
+  EXPECT_FALSE(band[2 * (n / 2)]) << "the band rule keeps the sphere opposite the outlier";
 }
 
 namespace {

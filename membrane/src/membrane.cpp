@@ -32,8 +32,9 @@ std::vector<bool> select_membrane(const std::vector<double>& rho, const std::vec
   const auto band = [&](double zz) { return static_cast<long>(std::floor((zz - zmin) / d)); };
   long nb = 0;
   for (std::size_t q = 0; q < n; ++q) nb = std::max(nb, band(z[q]) + 1);
-  const long ns =
-      sector.patches ? std::max(1L, static_cast<long>(std::floor(sector.theta * edge / d))) : 1;
+  const long ns = sector.patch_envelope
+                      ? std::max(1L, static_cast<long>(std::floor(sector.theta * edge / d)))
+                      : 1;
   const auto slice = [&](double ph) {
     return std::clamp(static_cast<long>(std::floor(ph / sector.theta * double(ns))), 0L, ns - 1);
   };
@@ -72,11 +73,10 @@ double wedge_angle(int sectors) {
   return 2.0 * std::numbers::pi / sectors;
 }
 
-// The angle of (x, y) in [0, theta): the wedge's spheres are wrapped into it already.
-double unrolled_angle(double x, double y, double theta) {
-  double phi = std::atan2(y, x);
-  if (phi < 0.0) phi += 2.0 * std::numbers::pi;
-  return std::fmod(phi, theta);
+// The angle of (x, y) about the axis, in [0, 2 pi).
+double polar_angle(double x, double y) {
+  const double phi = std::atan2(y, x);
+  return phi < 0.0 ? phi + 2.0 * std::numbers::pi : phi;
 }
 
 // The cells on S': periodic along s, or, between rigid radial walls, clipped at s = 0 and
@@ -182,7 +182,7 @@ void Membrane::update(Simulation& sim, const std::string& trigger) {
   const SelectionSector sector{wedge_angle(p_.sectors), !p_.radial_walls, p_.patch_envelope};
   for (std::size_t q = 0; q < nr; ++q) {
     rho[q] = std::hypot(p.x[q], p.y[q]);
-    phi[q] = unrolled_angle(p.x[q], p.y[q], sector.theta);
+    phi[q] = std::fmod(polar_angle(p.x[q], p.y[q]), sector.theta);  // wedges wrap into it
     z[q] = p.z[q];
     r[q] = p.radius[q];
   }
@@ -204,9 +204,8 @@ void Membrane::update(Simulation& sim, const std::string& trigger) {
   std::vector<StripPoint> pts;
   pts.reserve(members_.size());
   for (const std::int32_t q : members_) {
-    double phi = std::atan2(p.y[q], p.x[q]);
-    if (phi < 0.0) phi += 2.0 * std::numbers::pi;
-    pts.push_back({std::fmod(radius_ * phi, width), std::clamp(p.z[q], zb, zt)});
+    pts.push_back(
+        {std::fmod(radius_ * polar_angle(p.x[q], p.y[q]), width), std::clamp(p.z[q], zb, zt)});
   }
   const VoronoiResult v = cells_on_strip(pts, width, zb, zt, p_.radial_walls, false);
   area_ = v.area;
@@ -330,9 +329,8 @@ void Membrane::write_cells(const Simulation& sim, const std::string& path) const
   const double zb = sim.walls[p_.bottom_wall].point.z(), zt = sim.walls[p_.top_wall].point.z();
   std::vector<StripPoint> pts;
   for (const std::int32_t q : members_) {
-    double phi = std::atan2(p.y[q], p.x[q]);
-    if (phi < 0.0) phi += 2.0 * std::numbers::pi;
-    pts.push_back({std::fmod(radius_ * phi, width), std::clamp(p.z[q], zb, zt)});
+    pts.push_back(
+        {std::fmod(radius_ * polar_angle(p.x[q], p.y[q]), width), std::clamp(p.z[q], zb, zt)});
   }
   if (pts.empty()) return;
   const VoronoiResult v = cells_on_strip(pts, width, zb, zt, p_.radial_walls, true);

@@ -1,5 +1,6 @@
 #include "dem/scene/toml_reader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -107,6 +108,16 @@ std::string TableReader::string(const std::string& key) const {
 
 std::string TableReader::string_or(const std::string& key, const std::string& fallback) const {
   return has(key) ? string(key) : fallback;
+}
+
+std::string TableReader::choice_or(const std::string& key, const std::string& fallback,
+                                   const std::vector<std::string>& options) const {
+  const std::string v = string_or(key, fallback);
+  if (std::find(options.begin(), options.end(), v) != options.end()) return v;
+  std::string list;
+  for (std::size_t k = 0; k < options.size(); ++k)
+    list += (k == 0 ? "" : k + 1 == options.size() ? " or " : ", ") + ("\"" + options[k] + "\"");
+  fail(key, "expected " + list + ", got \"" + v + "\"");
 }
 
 std::optional<std::string> TableReader::peek_string(const std::string& key) const {

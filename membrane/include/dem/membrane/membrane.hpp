@@ -20,6 +20,7 @@
 // `check_interval` steps.
 #pragma once
 #include <cstdint>
+#include <numbers>
 #include <string>
 #include <utility>
 #include <vector>
@@ -55,9 +56,9 @@ struct MembraneUpdate {
 /// periodic says whether phi = 0 and phi = theta are the same place (a periodic wedge or the
 /// full cylinder) or rigid radial walls.
 struct SelectionSector {
-  double theta = 2.0 * 3.14159265358979323846;
+  double theta = 2.0 * std::numbers::pi;
   bool periodic = true;
-  bool patches = true;  // false: one patch per height band, the whole circumference
+  bool patch_envelope = true;  // false: one patch per height band, the whole circumference
 };
 
 /// Pure selection rule, for tests and tools: the membrane spheres. rho, phi, z: each sphere
@@ -65,8 +66,8 @@ struct SelectionSector {
 /// whose normal points radially outwards (within the angle). A sphere is a membrane sphere
 /// when it has no such contact and its outer edge rho + r lies within zone_thickness of the
 /// outer envelope around it: the largest rho + r over its patch of the surface and the
-/// patches next to it, each about zone_thickness high and (sector.patches) as wide, or
-/// (!sector.patches) the whole circumference wide: the height bands of the first rule.
+/// patches next to it, each about zone_thickness high and (sector.patch_envelope) as wide,
+/// or (otherwise) the whole circumference wide: the height bands of the first rule.
 std::vector<bool> select_membrane(const std::vector<double>& rho, const std::vector<double>& phi,
                                   const std::vector<double>& z, const std::vector<double>& r,
                                   const std::vector<bool>& has_outer_neighbour,

@@ -38,6 +38,10 @@ class TableReader {
   bool boolean_or(const std::string& key, bool fallback) const;
   std::string string(const std::string& key) const;
   std::string string_or(const std::string& key, const std::string& fallback) const;
+  /// The string at key (fallback when absent), which must be one of `options`; the error
+  /// lists them and what the file has.
+  std::string choice_or(const std::string& key, const std::string& fallback,
+                        const std::vector<std::string>& options) const;
   /// The string at key if there is one, without marking the key read (for a first pass).
   std::optional<std::string> peek_string(const std::string& key) const;
   Vec3 vec3(const std::string& key) const;
