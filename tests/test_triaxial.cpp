@@ -167,5 +167,100 @@ dump_interval = 100000000
   fs::remove_all(dir);
 }
 
+// The consolidation stage asks for the radial stress within its tolerance; a membrane that
+// recomputes its cells only beyond a looser stress_tolerance left the default quadrant stalled
+// between the two (130,500 steps at 1.1%; 24,000 with the stage's updates, docs/validation.md).
+// At a check that finds the radial stress off by more than the stage's tolerance the stage
+// updates the membrane ("consolidation" in membrane.csv). Here the membrane's own stress
+// trigger is at 50%: the stage's updates come, only during consolidation and only when the
+// radial stress is off by more than 1%; with a stage tolerance above the membrane's none come.
+TEST(Triaxial, ConsolidationUpdatesTheMembraneBeyondTheStageTolerance) {
+  const fs::path dir = fs::temp_directory_path() / "dem_test_triaxial_consolidation";
+  const std::string particles =
+      std::string(DEM_SOURCE_DIR) + "/tests/data/particles/small_quadrant.xyzr";
+  struct Case {
+    double stage_tolerance;
+    bool expect_stage_updates;
+  };
+  for (const Case c : {Case{0.01, true}, Case{0.6, false}}) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    std::ofstream(dir / "scene.toml") << R"([scene]
+name = "consolidation-test"
+[simulation]
+dt_rayleigh_fraction = 0.3
+skin = 0.0005
+[[material]]
+name = "steel"
+shear_modulus = 7.9e10
+poisson_ratio = 0.28
+density = 7800.0
+[[material]]
+name = "platen"
+rigid = true
+[contact]
+friction = 0.096
+restitution = 0.5
+[[contact.pair]]
+materials = ["steel", "platen"]
+friction = 0.228
+[particles]
+file = ")" << particles << R"("
+material = "steel"
+[periodic]
+sectors = 4
+[[wall]]
+name = "bottom"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+material = "platen"
+[[wall]]
+name = "top"
+touch = true
+normal = [0.0, 0.0, -1.0]
+material = "platen"
+[membrane]
+pressure = 8.0e4
+stress_tolerance = 0.5
+[triaxial.consolidation]
+tolerance = )" << c.stage_tolerance << R"(
+max_steps = 60000
+[triaxial.shear]
+inertial_number = 2.0e-3
+axial_strain = 0.001
+macro_interval = 200
+[output]
+dump_interval = 100000000
+)";
+    auto sc = scene::load_scene((dir / "scene.toml").string());
+    scene::RunOptions opt;
+    opt.out_dir = (dir / "out").string();
+    opt.quiet = true;
+    scene::run_scene(*sc, opt);
+    ASSERT_TRUE(sc->triaxial->done());
+    std::ifstream js(dir / "out" / "summary.json");
+    const std::string summary((std::istreambuf_iterator<char>(js)), {});
+    const std::size_t k = summary.find("\"consolidation_steps\"");
+    ASSERT_NE(k, std::string::npos);
+    const double steps = std::stod(summary.substr(summary.find(':', k) + 1));
+    int stage_updates = 0;
+    for (const auto& u : sc->membrane->history())
+      if (u.trigger == "consolidation") {
+        ++stage_updates;
+        EXPECT_LE(double(u.step), steps) << "a stage update after consolidation";
+        EXPECT_GT(std::abs(u.radial_stress - 8.0e4), c.stage_tolerance * 8.0e4);
+      }
+    if (c.expect_stage_updates) {
+      EXPECT_GT(stage_updates, 0);
+      EXPECT_LT(steps, 60000.0) << "consolidation stalled";
+    } else {
+      EXPECT_EQ(stage_updates, 0);
+    }
+    std::printf("stage tolerance %.2f: %d stage updates, consolidation %.0f steps\n",
+                c.stage_tolerance, stage_updates, steps);
+  }
+  fs::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace dem

@@ -287,7 +287,7 @@ void read_membrane(const TableReader& top, Scene& sc) {
   p.outward_angle_deg = t.number_or("outward_angle_deg", 45.0);
   t.require(p.outward_angle_deg > 0.0 && p.outward_angle_deg < 90.0, "outward_angle_deg",
             "must be in (0, 90)");
-  p.patch_envelope = t.choice_or("envelope", "band", {"band", "patch"}) == "patch";
+  p.patch_envelope = t.choice_or("envelope", "patch", {"band", "patch"}) == "patch";
   p.displacement_limit = t.number_or("displacement_limit", 0.0);
   t.require(p.displacement_limit >= 0.0, "displacement_limit", "must be >= 0");
   p.stress_tolerance = t.number_or("stress_tolerance", 0.05);

@@ -54,6 +54,14 @@ void Triaxial::after_step(Simulation& sim) {
         std::max({std::abs(s.top_force / s.area - s3), std::abs(s.bottom_force / s.area - s3),
                   std::abs(s.radial_stress - s3)}) /
         s3;
+    // The membrane lets its radial stress drift by its own stress_tolerance (2% in the
+    // scenes of scenes/triaxial/) before it recomputes its cells, while this stage asks for
+    // p_.tolerance (1%): between the two the consolidation stalled, e.g. 130,500 steps at
+    // 1.1% in mono-periodic-patch (docs/validation.md). So at a check that finds the radial
+    // stress off by more than the stage's tolerance, the stage has the membrane update.
+    if (std::abs(s.radial_stress - s3) >= p_.tolerance * s3 &&
+        p_.tolerance < mem_->params().stress_tolerance)
+      mem_->update(sim, "consolidation");
     const bool out_of_steps = step - stage_start_ >= p_.consolidation_max_steps;
     if (steady_ >= 2 || out_of_steps) {
       char buf[400];

@@ -63,7 +63,8 @@ material = "platen"
 
 [membrane]
 pressure = {pressure}
-stress_tolerance = 0.02{envelope_line}
+stress_tolerance = 0.02
+envelope = "{envelope}"
 
 [triaxial.consolidation]
 platens = "{platens}"
@@ -89,7 +90,7 @@ WALL_PAIR = '\n[[contact.pair]]\nmaterials = ["steel", "radial-wall"]\nfriction 
 
 def scene(name, title, figure, specimen="mono-quadrant", fbb=0.096, fbd=0.228, walls=None,
           boundary=PERIODIC, platens="top", dump_interval=100000, macro_interval=5000,
-          pressure="8.0e4", envelope="band"):
+          pressure="8.0e4", envelope="patch"):
     return name, TEMPLATE.format(
         name=name, title=title, figure=figure, specimen=specimen, fbb=fbb, fbd=fbd,
         walls_note="" if walls is None else f", sphere-radial-wall friction {walls}",
@@ -99,8 +100,7 @@ def scene(name, title, figure, specimen="mono-quadrant", fbb=0.096, fbd=0.228, w
         platens=platens,
         platens_text="both platens" if platens == "both" else "the top platen",
         dump_interval=dump_interval, macro_interval=macro_interval,
-        pressure=pressure, pressure_kpa=f"{float(pressure) / 1e3:g}",
-        envelope_line="" if envelope == "band" else f'\nenvelope = "{envelope}"')
+        pressure=pressure, pressure_kpa=f"{float(pressure) / 1e3:g}", envelope=envelope)
 
 
 SCENES = [
@@ -120,7 +120,8 @@ SCENES = [
           "Fig. 5b, Fig. 6", fbd=f) for f in (0, 0.05, 0.1, 0.3)
 ] + [
     scene("mono-periodic-dense", "Monodisperse quadrant, periodic, the specimen expanded "
-          "without friction (e0 0.592; a sensitivity run)", "Fig. 4a, generation protocol",
+          "without friction (the densest state of the expansion; a sensitivity run)",
+          "Fig. 4a, generation protocol",
           specimen="mono-quadrant-dense"),
     # The paper's DEM specimens came into equilibrium at the void ratio under 3000 kPa (its
     # "Specimen generation" paragraph): the default specimen sheared at that pressure instead
@@ -135,23 +136,23 @@ SCENES = [
     scene("mono-cylinder", "Full monodisperse cylinder (no periodic boundaries needed)",
           "the full-cylinder equivalent of the quadrant", specimen="mono-cylinder",
           boundary=""),
-    # The membrane's zone from the envelope per patch of the surface instead of per height
-    # band (docs/validation.md, "The full cylinder"): the quadrant and the full cylinder,
-    # each from a specimen generated with the same rule.
-    scene("mono-periodic-patch", "Monodisperse quadrant, periodic, the membrane zone per "
-          "patch of the surface", "Fig. 4a, membrane zone rule",
-          specimen="mono-quadrant-patch", envelope="patch"),
-    scene("mono-cylinder-patch", "Full monodisperse cylinder, the membrane zone per patch of "
-          "the surface", "the full-cylinder equivalent of the quadrant, membrane zone rule",
-          specimen="mono-cylinder-patch", boundary="", envelope="patch"),
-    scene("poly-periodic-patch", "Polydisperse quadrant, periodic, the membrane zone per patch "
-          "of the surface", "Fig. 4b, membrane zone rule", specimen="poly-quadrant-patch",
-          envelope="patch"),
+    # The earlier rule of the membrane's zone, from the envelope per height band over the
+    # whole circumference (the default before 17 December 2026; docs/validation.md, "The full
+    # cylinder"), each from a specimen generated with the same rule: the comparison of rules.
+    scene("mono-periodic-band", "Monodisperse quadrant, periodic, the membrane zone per "
+          "height band (the earlier rule)", "Fig. 4a, membrane zone rule",
+          specimen="mono-quadrant-band", envelope="band"),
+    scene("mono-cylinder-band", "Full monodisperse cylinder, the membrane zone per height "
+          "band (the earlier rule)", "the full-cylinder equivalent of the quadrant, membrane "
+          "zone rule", specimen="mono-cylinder-band", boundary="", envelope="band"),
+    scene("poly-periodic-band", "Polydisperse quadrant, periodic, the membrane zone per height "
+          "band (the earlier rule)", "Fig. 4b, membrane zone rule", specimen="poly-quadrant-band",
+          envelope="band"),
 ] + [
-    scene(f"walls-fbd{f}-patch", f"Monodisperse quadrant between rigid radial walls, wall "
-          f"friction {f}, both platens moving, the membrane zone per patch of the surface",
-          "Fig. 7, membrane zone rule", specimen="mono-quadrant-walls-patch", walls=f,
-          platens="both", envelope="patch") for f in (0, 0.096, 0.228)
+    scene(f"walls-fbd{f}-band", f"Monodisperse quadrant between rigid radial walls, wall "
+          f"friction {f}, both platens moving, the membrane zone per height band (the earlier "
+          "rule)", "Fig. 7, membrane zone rule", specimen="mono-quadrant-walls-band", walls=f,
+          platens="both", envelope="band") for f in (0, 0.096, 0.228)
 ]
 
 if __name__ == "__main__":

@@ -89,7 +89,7 @@ GenerateSpec read_generate_spec(const std::string& path) {
     s.dt_rayleigh_fraction = t.number_or("dt_rayleigh_fraction", s.dt_rayleigh_fraction);
     t.require(s.dt_rayleigh_fraction > 0 && s.dt_rayleigh_fraction <= 1, "dt_rayleigh_fraction",
               "must be in (0, 1]");
-    s.patch_envelope = t.choice_or("envelope", "band", {"band", "patch"}) == "patch";
+    s.patch_envelope = t.choice_or("envelope", "patch", {"band", "patch"}) == "patch";
     const std::int64_t g = t.integer_or("growth_steps", std::int64_t(s.growth_steps));
     t.require(g > 0, "growth_steps", "must be positive");
     s.growth_steps = std::uint64_t(g);

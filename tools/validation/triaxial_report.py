@@ -160,11 +160,11 @@ def main():
          "surface S' the membrane loads and sigma3 is the membrane pressure; the void ratio is "
          "over the outer envelope of the membrane spheres (docs/triaxial.md). Run time is the step "
          "loop's wall clock as summary.json records it: runs made while the 2 cores were shared "
-         "(with other runs, builds) take several times longer — the default scene alone on the "
-         "quiet machine: 137.9 s step loop, 2 min 18 s in all, 1.77e7 particle-steps/s "
-         "(`time build/bin/dem run scenes/triaxial/mono-periodic.toml --out DIR --quiet`). The "
-         "rigid-wall specimen is looser (e0 0.634: frictionless expansion between rigid walls "
-         "reaches no denser, scenes/triaxial/specimens/mono-quadrant-walls.toml).", "",
+         "(with other runs, builds) take several times longer. Every scene uses the membrane's "
+         "zone per patch of the surface (`[membrane].envelope = \"patch\"`, the default since "
+         "17 December 2026) and a specimen generated with the same rule; the `-band` scenes "
+         "repeat runs with the earlier rule, per height band, for comparison "
+         "(docs/validation.md, \"The full cylinder\").", "",
          "| scene | quantity | paper | ours | difference | within target | "
          "spheres | e0 | run time | threads |", "|---|---|---|---|---|---|---|---|---|---|"]
     for name, key, paper, tol, note in TARGETS:
@@ -184,8 +184,8 @@ def main():
           "|---|---|---|---|---|---|---|---|"]
     others = ["fbb-0.178", "fbb-0.268", "fbd-0", "fbd-0.05", "fbd-0.1", "fbd-0.3",
               "mono-periodic-dense", "mono-periodic-3000kpa", "mono-periodic-10k", "mono-cylinder",
-              "mono-periodic-patch", "mono-cylinder-patch", "poly-periodic-patch",
-              "walls-fbd0-patch", "walls-fbd0.096-patch", "walls-fbd0.228-patch"]
+              "mono-periodic-band", "poly-periodic-band", "mono-cylinder-band",
+              "walls-fbd0-band", "walls-fbd0.096-band", "walls-fbd0.228-band"]
     for name in ["mono-periodic", "poly-periodic"] + others:
         s = load(a.runs, name)
         if s:

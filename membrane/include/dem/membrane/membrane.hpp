@@ -33,7 +33,7 @@ struct MembraneParams {
   double pressure = 0.0;                      // confining pressure [Pa]
   double zone_thickness = 0.0;                // [m]; 0: one diameter of the largest sphere
   double outward_angle_deg = 45.0;            // a contact normal within this of outward excludes
-  bool patch_envelope = false;                // zone: envelope per patch, or per height band
+  bool patch_envelope = true;                 // zone: envelope per patch, or per height band
   double displacement_limit = 0.0;            // [m]; 0: a tenth of the smallest radius
   double stress_tolerance = 0.05;             // relative |sigma_r - p| / p
   std::uint64_t check_interval = 100;         // steps between internal-stress checks
@@ -49,7 +49,7 @@ struct MembraneUpdate {
   double radius = 0.0;          // R_c of the unrolled surface [m]
   double coverage_error = 0.0;  // |sum of cell areas - area of S'| / area of S'
   double radial_stress = 0.0;   // internal radial stress before the update [Pa]
-  std::string trigger;          // "start", "displacement" or "stress"
+  std::string trigger;          // "start", "displacement", "stress" or "consolidation"
 };
 
 /// The surface a selection works on: the angle phi of every sphere lies in [0, theta), and

@@ -41,7 +41,7 @@ struct GenerateSpec {
   double friction = 0.1;    // first trial
   double friction_min = 0.0, friction_max = 1.0;
   double restitution = 0.5, local_damping = 0.3, dt_rayleigh_fraction = 0.3;
-  bool patch_envelope = false;  // the membrane's zone rule ([generation].envelope)
+  bool patch_envelope = true;  // the membrane's zone rule ([generation].envelope)
   std::uint64_t growth_steps = 20000, max_steps = 200000;
   int max_trials = 12;
   int threads = 0;
