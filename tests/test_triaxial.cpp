@@ -167,26 +167,12 @@ dump_interval = 100000000
   fs::remove_all(dir);
 }
 
-// The consolidation stage asks for the radial stress within its tolerance; a membrane that
-// recomputes its cells only beyond a looser stress_tolerance left the default quadrant stalled
-// between the two (130,500 steps at 1.1%; 24,000 with the stage's updates, docs/validation.md).
-// At a check that finds the radial stress off by more than the stage's tolerance the stage
-// updates the membrane ("consolidation" in membrane.csv). Here the membrane's own stress
-// trigger is at 50%: the stage's updates come, only during consolidation and only when the
-// radial stress is off by more than 1%; with a stage tolerance above the membrane's none come.
-TEST(Triaxial, ConsolidationUpdatesTheMembraneBeyondTheStageTolerance) {
-  const fs::path dir = fs::temp_directory_path() / "dem_test_triaxial_consolidation";
-  const std::string particles =
-      std::string(DEM_SOURCE_DIR) + "/tests/data/particles/small_quadrant.xyzr";
-  struct Case {
-    double stage_tolerance;
-    bool expect_stage_updates;
-  };
-  for (const Case c : {Case{0.01, true}, Case{0.6, false}}) {
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    std::ofstream(dir / "scene.toml") << R"([scene]
-name = "consolidation-test"
+// The default scene's physics on the 145-sphere quadrant of tests/data/particles, with
+// the [membrane] and [triaxial.consolidation] tables' keys and the [output] keys given.
+void write_small_scene(const fs::path& file, const std::string& membrane,
+                       const std::string& consolidation, const std::string& output) {
+  std::ofstream(file) << R"([scene]
+name = "small-triaxial"
 [simulation]
 dt_rayleigh_fraction = 0.3
 skin = 0.0005
@@ -205,7 +191,8 @@ restitution = 0.5
 materials = ["steel", "platen"]
 friction = 0.228
 [particles]
-file = ")" << particles << R"("
+file = ")" << DEM_SOURCE_DIR
+                      << R"(/tests/data/particles/small_quadrant.xyzr"
 material = "steel"
 [periodic]
 sectors = 4
@@ -221,17 +208,37 @@ normal = [0.0, 0.0, -1.0]
 material = "platen"
 [membrane]
 pressure = 8.0e4
-stress_tolerance = 0.5
+)" << membrane << R"(
 [triaxial.consolidation]
-tolerance = )" << c.stage_tolerance << R"(
-max_steps = 60000
+)" << consolidation << R"(
 [triaxial.shear]
 inertial_number = 2.0e-3
 axial_strain = 0.001
 macro_interval = 200
 [output]
 dump_interval = 100000000
-)";
+)" << output << "\n";
+}
+
+// The consolidation stage asks for the radial stress within its tolerance; a membrane that
+// recomputes its cells only beyond a looser stress_tolerance left the default quadrant stalled
+// between the two (130,500 steps at 1.1%; 24,000 with the stage's updates, docs/validation.md).
+// At a check that finds the radial stress off by more than the stage's tolerance the stage
+// updates the membrane ("consolidation" in membrane.csv). Here the membrane's own stress
+// trigger is at 50%: the stage's updates come, only during consolidation and only when the
+// radial stress is off by more than 1%; with a stage tolerance above the membrane's none come.
+TEST(Triaxial, ConsolidationUpdatesTheMembraneBeyondTheStageTolerance) {
+  const fs::path dir = fs::temp_directory_path() / "dem_test_triaxial_consolidation";
+  struct Case {
+    double stage_tolerance;
+    bool expect_stage_updates;
+  };
+  for (const Case c : {Case{0.01, true}, Case{0.6, false}}) {
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    write_small_scene(dir / "scene.toml", "stress_tolerance = 0.5",
+                      "tolerance = " + std::to_string(c.stage_tolerance) + "\nmax_steps = 60000",
+                      "");
     auto sc = scene::load_scene((dir / "scene.toml").string());
     scene::RunOptions opt;
     opt.out_dir = (dir / "out").string();
@@ -259,6 +266,56 @@ dump_interval = 100000000
     std::printf("stage tolerance %.2f: %d stage updates, consolidation %.0f steps\n",
                 c.stage_tolerance, stage_updates, steps);
   }
+  fs::remove_all(dir);
+}
+
+// The consolidation ramp: the membrane and the servo start at the pressure the specimen was
+// generated under and go to sigma3 geometrically, so that the specimen is unloaded
+// quasi-statically (the polydisperse quadrant lost 0.016 of void ratio to a sudden drop from
+// 3 MPa, docs/validation.md). The pressure written to timeseries.csv at step k is
+// ramp_from (sigma3 / ramp_from)^(k / ramp_steps), sigma3 from ramp_steps on, and the stage
+// does not end before the ramp.
+TEST(Triaxial, ConsolidationRampsThePressureGeometrically) {
+  const fs::path dir = fs::temp_directory_path() / "dem_test_triaxial_ramp";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  write_small_scene(dir / "scene.toml", "stress_tolerance = 0.02",
+                    "tolerance = 0.01\nramp_from = 3.0e6\nramp_steps = 6000\nmax_steps = 60000",
+                    "timeseries_interval = 100");
+  auto sc = scene::load_scene((dir / "scene.toml").string());
+  const scene::Triaxial& tx = *sc->triaxial;
+  EXPECT_DOUBLE_EQ(tx.consolidation_pressure(0), 3.0e6);
+  EXPECT_NEAR(tx.consolidation_pressure(3000), std::sqrt(3.0e6 * 8.0e4), 1e-6);
+  EXPECT_DOUBLE_EQ(tx.consolidation_pressure(6000), 8.0e4);
+  EXPECT_DOUBLE_EQ(tx.consolidation_pressure(60000), 8.0e4);
+  EXPECT_DOUBLE_EQ(sc->membrane->params().pressure, 3.0e6);  // before the first step
+  scene::RunOptions opt;
+  opt.out_dir = (dir / "out").string();
+  opt.quiet = true;
+  scene::run_scene(*sc, opt);
+  ASSERT_TRUE(tx.done());
+  EXPECT_DOUBLE_EQ(tx.confining_pressure(), 8.0e4);
+  EXPECT_DOUBLE_EQ(sc->membrane->params().pressure, 8.0e4);
+
+  std::vector<std::string> head;
+  const auto rows = read_csv(dir / "out" / "timeseries.csv", head);
+  const auto col =
+      std::size_t(std::find(head.begin(), head.end(), "confining_pressure_Pa") - head.begin());
+  ASSERT_LT(col, head.size());
+  int in_ramp = 0;
+  for (const auto& r : rows) {
+    const auto k = std::uint64_t(r[0]);
+    if (k == 0 || k > 8000) continue;
+    EXPECT_NEAR(r[col], tx.consolidation_pressure(k), 1e-9 * r[col]) << "step " << k;
+    in_ramp += k < 6000;
+  }
+  EXPECT_EQ(in_ramp, 59);
+  std::ifstream js(dir / "out" / "summary.json");
+  const std::string summary((std::istreambuf_iterator<char>(js)), {});
+  const std::size_t k = summary.find("\"consolidation_steps\"");
+  ASSERT_NE(k, std::string::npos);
+  EXPECT_GE(std::stod(summary.substr(summary.find(':', k) + 1)), 6000.0);
+  EXPECT_NE(summary.find("\"confining_pressure_pa\": 8.000000e+04"), std::string::npos);
   fs::remove_all(dir);
 }
 

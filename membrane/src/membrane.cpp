@@ -269,6 +269,11 @@ void Membrane::add_forces(Simulation& sim) {
   }
 }
 
+void Membrane::set_pressure(double pressure) {
+  if (!(pressure > 0.0)) throw std::invalid_argument("membrane: pressure must be positive");
+  p_.pressure = pressure;
+}
+
 double Membrane::total_force(const Simulation& sim) const {
   // What add_forces_shared applies (a sphere on the axis has no radial direction, no force).
   const ParticleStore& p = sim.particles();

@@ -338,6 +338,14 @@ void read_triaxial(const TableReader& top, Scene& sc) {
     const std::int64_t ci = c.integer_or("check_interval", std::int64_t(p.check_interval));
     c.require(ci > 0, "check_interval", "must be positive");
     p.check_interval = std::uint64_t(ci);
+    if (c.has("ramp_from") || c.has("ramp_steps")) {
+      p.ramp_from = c.number("ramp_from");
+      c.require(p.ramp_from > 0, "ramp_from", "must be positive [Pa]");
+      const std::int64_t rs = c.integer("ramp_steps");
+      c.require(rs > 0 && std::uint64_t(rs) < p.consolidation_max_steps, "ramp_steps",
+                "must be positive and below max_steps");
+      p.ramp_steps = std::uint64_t(rs);
+    }
     c.finish();
   }
   const TableReader s = t.table("shear");

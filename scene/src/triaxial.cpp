@@ -18,14 +18,23 @@ double deg(double sin_phi) {
 Triaxial::Triaxial(const TriaxialParams& p, std::shared_ptr<membrane::Membrane> m)
     : p_(p), mem_(std::move(m)) {
   if (!mem_) throw std::invalid_argument("triaxial: needs the membrane");
-  const double s3 = mem_->params().pressure;
+  s3_ = mem_->params().pressure;
+  if ((p_.ramp_steps > 0) != (p_.ramp_from > 0.0))
+    throw std::invalid_argument("triaxial: a ramp needs both ramp_from > 0 and ramp_steps > 0");
+  const double p0 = consolidation_pressure(0);
+  mem_->set_pressure(p0);
   // The area is set from the membrane envelope at the first check; 1 m^2 until then keeps
   // the servo gentle (it is stiffness-scaled, so the area only sets the target force).
-  servo_top_ = std::make_shared<boundaries::ServoPlaten>(p_.top_wall, s3, 1.0, p_.servo_gain,
+  servo_top_ = std::make_shared<boundaries::ServoPlaten>(p_.top_wall, p0, 1.0, p_.servo_gain,
                                                          p_.servo_max_velocity);
   if (p_.consolidate_both)
-    servo_bottom_ = std::make_shared<boundaries::ServoPlaten>(p_.bottom_wall, s3, 1.0,
+    servo_bottom_ = std::make_shared<boundaries::ServoPlaten>(p_.bottom_wall, p0, 1.0,
                                                               p_.servo_gain, p_.servo_max_velocity);
+}
+
+double Triaxial::consolidation_pressure(std::uint64_t k) const {
+  if (p_.ramp_steps == 0 || k >= p_.ramp_steps) return s3_;
+  return p_.ramp_from * std::pow(s3_ / p_.ramp_from, double(k) / double(p_.ramp_steps));
 }
 
 void Triaxial::after_step(Simulation& sim) {
@@ -39,27 +48,33 @@ void Triaxial::after_step(Simulation& sim) {
         area_known_ = true;
       }
     }
+    const std::uint64_t k = step - stage_start_;
+    const double pk = consolidation_pressure(k);  // for the next step
+    if (p_.ramp_steps > 0 && k <= p_.ramp_steps) {
+      mem_->set_pressure(pk);
+      servo_top_->set_stress(pk);
+      if (servo_bottom_) servo_bottom_->set_stress(pk);
+    }
     servo_top_->after_step(sim);
     if (servo_bottom_) servo_bottom_->after_step(sim);
-    if ((step - stage_start_) % p_.check_interval != 0) return;
+    if (k % p_.check_interval != 0) return;
     const SpecimenState s = measure_specimen(sim, *mem_, p_.bottom_wall, p_.top_wall);
     servo_top_->set_area(s.area);
     if (servo_bottom_) servo_bottom_->set_area(s.area);
-    const double s3 = mem_->params().pressure;
-    const bool ok = std::abs(s.top_force / s.area - s3) < p_.tolerance * s3 &&
-                    std::abs(s.bottom_force / s.area - s3) < p_.tolerance * s3 &&
-                    std::abs(s.radial_stress - s3) < p_.tolerance * s3;
-    steady_ = ok ? steady_ + 1 : 0;
+    // Errors against the pressure of the moment (sigma3 once the ramp is over).
     worst_error_ =
-        std::max({std::abs(s.top_force / s.area - s3), std::abs(s.bottom_force / s.area - s3),
-                  std::abs(s.radial_stress - s3)}) /
-        s3;
+        std::max({std::abs(s.top_force / s.area - pk), std::abs(s.bottom_force / s.area - pk),
+                  std::abs(s.radial_stress - pk)}) /
+        pk;
+    const bool ok = k >= p_.ramp_steps && worst_error_ < p_.tolerance;
+    steady_ = ok ? steady_ + 1 : 0;
     // The membrane lets its radial stress drift by its own stress_tolerance (2% in the
     // scenes of scenes/triaxial/) before it recomputes its cells, while this stage asks for
     // p_.tolerance (1%): between the two the consolidation stalled, e.g. 130,500 steps at
     // 1.1% in mono-periodic-patch (docs/validation.md). So at a check that finds the radial
     // stress off by more than the stage's tolerance, the stage has the membrane update.
-    if (std::abs(s.radial_stress - s3) >= p_.tolerance * s3 &&
+    // (After the ramp: during it the radial stress lags the falling pressure by design.)
+    if (k >= p_.ramp_steps && std::abs(s.radial_stress - pk) >= p_.tolerance * pk &&
         p_.tolerance < mem_->params().stress_tolerance)
       mem_->update(sim, "consolidation");
     const bool out_of_steps = step - stage_start_ >= p_.consolidation_max_steps;
@@ -70,7 +85,7 @@ void Triaxial::after_step(Simulation& sim) {
                     "at sigma3 = %.4g Pa; void ratio %.4f, coordination %.3f\n",
                     out_of_steps && steady_ < 2 ? "NOT at rest (max_steps reached)" : "done",
                     (unsigned long long)(step - stage_start_), s.top_force / s.area,
-                    s.bottom_force / s.area, s.radial_stress, s3, s.void_ratio, s.coordination);
+                    s.bottom_force / s.area, s.radial_stress, s3_, s.void_ratio, s.coordination);
       log_ += buf;
       if (out_of_steps && steady_ < 2)
         log_ += "warning: shearing starts from a specimen that is not at rest\n";
@@ -110,7 +125,7 @@ void Triaxial::start_shear(Simulation& sim) {
   for (std::size_t q = 0; q < p.n_real; ++q) rsum += p.radius[q];
   const double d = 2.0 * rsum / double(p.n_real);
   const double rho = sim.materials[p.material[0]].scaled_density();
-  const double s3 = mem_->params().pressure;
+  const double s3 = s3_;
   const double scale = d * std::sqrt(rho / s3);
   rate_ = p_.axial_strain_rate > 0 ? p_.axial_strain_rate : p_.inertial_number / scale;
   inertial_ = rate_ * scale;
@@ -149,7 +164,10 @@ double Triaxial::progress() const {
 
 std::string Triaxial::status() const {
   char buf[160];
-  if (stage_ == Stage::Consolidation)
+  if (stage_ == Stage::Consolidation && mem_->params().pressure != s3_)
+    std::snprintf(buf, sizeof buf, "consolidation, pressure ramp at %.3g Pa (to %.3g Pa)",
+                  mem_->params().pressure, s3_);
+  else if (stage_ == Stage::Consolidation)
     std::snprintf(buf, sizeof buf, "consolidation, stresses within %.1f%% of sigma3 (goal %.1f%%)",
                   100 * worst_error_, 100 * p_.tolerance);
   else
@@ -176,7 +194,7 @@ MacroRow Triaxial::row(const Simulation& sim) {
   r.step = sim.counters().step;
   r.time = sim.counters().time;
   r.axial_strain = (h0_ - s.height) / h0_;
-  r.sigma3 = mem_->params().pressure;
+  r.sigma3 = s3_;
   r.sigma1 = s.bottom_force / s0_.area;
   r.sigma1_area = s.bottom_force / s.area;
   r.ratio = (r.sigma1 - r.sigma3) / (r.sigma1 + r.sigma3);
@@ -239,7 +257,7 @@ void Triaxial::write_summary(std::FILE* f) const {
   std::fprintf(f, "  \"initial_height_m\": %.8e,\n", h0_);
   std::fprintf(f, "  \"initial_area_m2\": %.8e,\n", s0_.area);
   std::fprintf(f, "  \"initial_envelope_area_m2\": %.8e,\n", s0_.envelope_area);
-  std::fprintf(f, "  \"confining_pressure_pa\": %.6e,\n", mem_->params().pressure);
+  std::fprintf(f, "  \"confining_pressure_pa\": %.6e,\n", s3_);
   std::fprintf(f, "  \"axial_strain_rate_per_s\": %.6e,\n", rate_);
   std::fprintf(f, "  \"inertial_number\": %.6e,\n", inertial_);
   std::fprintf(f, "  \"consolidation_steps\": %llu,\n", (unsigned long long)consolidation_steps_);

@@ -68,7 +68,7 @@ envelope = "{envelope}"
 
 [triaxial.consolidation]
 platens = "{platens}"
-tolerance = 0.01
+tolerance = 0.01{ramp}
 
 [triaxial.shear]
 platens = "{platens}"
@@ -82,6 +82,12 @@ timeseries_interval = 5000
 dump_interval = {dump_interval}
 """
 
+# Every specimen of specimens/ was generated under 3000 kPa; consolidation unloads it to the
+# scene's pressure over RAMP's steps instead of at once (a sudden drop shook the polydisperse
+# quadrant 0.016 denser in void ratio; docs/validation.md, "Unloading from the generation
+# pressure").
+GENERATION_PRESSURE = 3.0e6
+RAMP = "\nramp_from = 3.0e6  # the specimens' generation pressure\nramp_steps = 60000"
 PERIODIC = "\n[periodic]\nsectors = 4\n"
 WALLS = '\n[radial_walls]\nsectors = 4\nmaterial = "radial-wall"\n'
 WALL_MATERIAL = '\n[[material]]\nname = "radial-wall"\nrigid = true\n'
@@ -100,7 +106,8 @@ def scene(name, title, figure, specimen="mono-quadrant", fbb=0.096, fbd=0.228, w
         platens=platens,
         platens_text="both platens" if platens == "both" else "the top platen",
         dump_interval=dump_interval, macro_interval=macro_interval,
-        pressure=pressure, pressure_kpa=f"{float(pressure) / 1e3:g}", envelope=envelope)
+        pressure=pressure, pressure_kpa=f"{float(pressure) / 1e3:g}", envelope=envelope,
+        ramp="" if float(pressure) == GENERATION_PRESSURE else RAMP)
 
 
 SCENES = [

@@ -94,6 +94,8 @@ class Membrane : public ForceContributor {
   double radial_stress(const Simulation& sim) const;
 
   const MembraneParams& params() const { return p_; }
+  /// Changes the pressure (the triaxial consolidation's ramp); the cells stay as they are.
+  void set_pressure(double pressure);
   const MembraneUpdate& last_update() const { return last_; }
   std::uint64_t updates() const { return updates_; }
   std::size_t sphere_count() const { return members_.size(); }

@@ -5,9 +5,11 @@
 //
 // Consolidation: the membrane holds the confining pressure sigma3 on the lateral surface;
 // the top platen (or both) is servo-controlled to sigma3 over the specimen's current
-// cross-section. It ends when the platen stress and the membrane's internal radial stress
-// are within `tolerance` of sigma3 at two successive checks (or at max_steps, with a
-// warning).
+// cross-section. With a ramp (ramp_from, ramp_steps) both start at ramp_from, the pressure
+// the specimen was generated under, and go to sigma3 geometrically over ramp_steps, so that
+// the specimen is unloaded quasi-statically instead of at once (docs/triaxial.md). It ends
+// when, after the ramp, the platen stress and the membrane's internal radial stress are
+// within `tolerance` of sigma3 at two successive checks (or at max_steps, with a warning).
 // Shearing: the top platen (or both, each at half the speed) moves at v = rate * H0 (* 1/2);
 // the axial strain is (H0 - H)/H0, H0 the platen gap when shearing starts.
 // Measured per row (docs/triaxial.md):
@@ -40,6 +42,8 @@ struct TriaxialParams {
   double servo_gain = 0.05, servo_max_velocity = 0.1;
   double tolerance = 0.01;
   std::uint64_t consolidation_max_steps = 200000, check_interval = 500;
+  double ramp_from = 0.0;        // [Pa]; 0: the membrane and servo at sigma3 from the start
+  std::uint64_t ramp_steps = 0;  // steps from ramp_from to sigma3 (geometric)
   // Shearing.
   bool shear_both = false;
   double axial_strain_rate = 0.0;  // [1/s]; 0: from inertial_number
@@ -91,6 +95,12 @@ class Triaxial : public StepHook {
   void write_summary(std::FILE* f) const;
 
   const TriaxialParams& params() const { return p_; }
+  /// The confining pressure sigma3 the test is run at (the membrane's pressure once any
+  /// consolidation ramp is over).
+  double confining_pressure() const { return s3_; }
+  /// The membrane's and the servo's pressure after `k` steps of consolidation: ramp_from
+  /// (sigma3 / ramp_from)^(k / ramp_steps), sigma3 exactly from k = ramp_steps on.
+  double consolidation_pressure(std::uint64_t k) const;
   double inertial_number() const { return inertial_; }
   double axial_strain_rate() const { return rate_; }
   const SpecimenState& initial() const { return s0_; }
@@ -101,6 +111,7 @@ class Triaxial : public StepHook {
   void state(A& ar);
   TriaxialParams p_;
   std::shared_ptr<membrane::Membrane> mem_;
+  double s3_ = 0.0;  // the confining pressure
   std::shared_ptr<boundaries::ServoPlaten> servo_top_, servo_bottom_;
   Stage stage_ = Stage::Consolidation;
   std::uint64_t stage_start_ = 0, consolidation_steps_ = 0;
