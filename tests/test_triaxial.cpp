@@ -5,10 +5,14 @@
 // (the paper's monodisperse DEM peak is sin 19.2 deg = 0.329; SPEC.md §5).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "dem/dump.hpp"
 #include "dem/scene/runner.hpp"
@@ -37,28 +41,22 @@ std::vector<std::vector<double>> read_csv(const fs::path& p, std::vector<std::st
   return rows;
 }
 
-TEST(Triaxial, SmallQuadrantEndToEnd) {
-  const fs::path dir = fs::temp_directory_path() / "dem_test_triaxial";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
+// The default scene's physics on a small quadrant (by default the 145 spheres of
+// tests/data/particles with periodic boundaries), with the [membrane],
+// [triaxial.consolidation] and [output] keys given.
+struct SmallScene {
+  std::string particles = std::string(DEM_SOURCE_DIR) + "/tests/data/particles/small_quadrant.xyzr";
+  std::string boundary = "[periodic]\nsectors = 4";
+  std::string membrane, consolidation, output;
+  std::string shear = "inertial_number = 2.0e-3\naxial_strain = 0.001\nmacro_interval = 200";
+};
 
-  specimen::GenerateSpec g;
-  g.file = "test";
-  g.domain = {4, 0.025, 0.06};
-  g.sizes = {0.0025};
-  g.fractions = {1.0};
-  g.void_ratio = 0.64;
-  g.tolerance = 0.01;
-  g.seed = 7;
-  g.growth_steps = 5000;
-  g.max_steps = 60000;
-  const specimen::GenerateResult spec = specimen::generate(g, nullptr);
-  ASSERT_TRUE(spec.reached) << spec.void_ratio;
-  specimen::write_specimen((dir / "specimen.xyzr").string(), g, spec);
-
-  std::ofstream(dir / "scene.toml") << R"(
+void write_small_scene(const fs::path& file, const SmallScene& c) {
+  std::ofstream(file) << R"([scene]
+name = "small-triaxial"
 [simulation]
 dt_rayleigh_fraction = 0.3
+skin = 0.0005
 [[material]]
 name = "steel"
 shear_modulus = 7.9e10
@@ -67,17 +65,23 @@ density = 7800.0
 [[material]]
 name = "platen"
 rigid = true
+[[material]]
+name = "radial-wall"
+rigid = true
 [contact]
 friction = 0.096
 restitution = 0.5
 [[contact.pair]]
 materials = ["steel", "platen"]
 friction = 0.228
+[[contact.pair]]
+materials = ["steel", "radial-wall"]
+friction = 0.228
 [particles]
-file = "specimen.xyzr"
+file = ")" << c.particles
+                      << R"("
 material = "steel"
-[periodic]
-sectors = 4
+)" << c.boundary << R"(
 [[wall]]
 name = "bottom"
 point = [0.0, 0.0, 0.0]
@@ -90,17 +94,74 @@ normal = [0.0, 0.0, -1.0]
 material = "platen"
 [membrane]
 pressure = 8.0e4
-stress_tolerance = 0.02
+)" << c.membrane << R"(
 [triaxial.consolidation]
-tolerance = 0.01
+)" << c.consolidation << R"(
 [triaxial.shear]
-inertial_number = 1.0e-3
-axial_strain = 0.08
-macro_interval = 2000
-dump_strains = [0.02, 0.05]
+)" << c.shear << R"(
 [output]
 dump_interval = 100000000
-)";
+)" << c.output << "\n";
+}
+
+// A small quadrant spec for generate(): r = 2.5 mm in R = 25 mm, H = 60 mm.
+specimen::GenerateSpec small_spec(bool radial_walls, double void_ratio, double tolerance) {
+  specimen::GenerateSpec g;
+  g.file = "test";
+  g.domain = {4, 0.025, 0.06, radial_walls};
+  g.sizes = {0.0025};
+  g.fractions = {1.0};
+  g.void_ratio = void_ratio;
+  g.tolerance = tolerance;
+  g.seed = 7;
+  g.growth_steps = 5000;
+  g.max_steps = 60000;
+  return g;
+}
+
+std::size_t column(const std::vector<std::string>& head, const std::string& name) {
+  const auto it = std::find(head.begin(), head.end(), name);
+  EXPECT_NE(it, head.end()) << name;
+  return std::size_t(it - head.begin());
+}
+
+// Loads DIR/scene.toml and runs it quietly into DIR/out.
+std::unique_ptr<scene::Scene> run_in(const fs::path& dir) {
+  auto sc = scene::load_scene((dir / "scene.toml").string());
+  scene::RunOptions opt;
+  opt.out_dir = (dir / "out").string();
+  opt.quiet = true;
+  scene::run_scene(*sc, opt);
+  return sc;
+}
+
+// A number of DIR/out/summary.json.
+double summary_number(const fs::path& dir, const std::string& key) {
+  std::ifstream js(dir / "out" / "summary.json");
+  const std::string summary((std::istreambuf_iterator<char>(js)), {});
+  const std::size_t k = summary.find("\"" + key + "\"");
+  EXPECT_NE(k, std::string::npos) << key;
+  return k == std::string::npos ? NAN : std::stod(summary.substr(summary.find(':', k) + 1));
+}
+
+TEST(Triaxial, SmallQuadrantEndToEnd) {
+  const fs::path dir = fs::temp_directory_path() / "dem_test_triaxial";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+
+  const specimen::GenerateSpec g = small_spec(false, 0.64, 0.01);
+  const specimen::GenerateResult spec = specimen::generate(g, nullptr);
+  ASSERT_TRUE(spec.reached) << spec.void_ratio;
+  specimen::write_specimen((dir / "specimen.xyzr").string(), g, spec);
+
+  SmallScene text;
+  text.particles = (dir / "specimen.xyzr").string();
+  text.membrane = "stress_tolerance = 0.02";
+  text.consolidation = "tolerance = 0.01";
+  text.shear =
+      "inertial_number = 1.0e-3\naxial_strain = 0.08\nmacro_interval = 2000\n"
+      "dump_strains = [0.02, 0.05]";
+  write_small_scene(dir / "scene.toml", text);
   auto sc = scene::load_scene((dir / "scene.toml").string());
   ASSERT_TRUE(sc->triaxial);
   scene::RunOptions opt;
@@ -114,14 +175,12 @@ dump_interval = 100000000
   std::vector<std::string> head;
   const auto rows = read_csv(dir / "out" / "macro.csv", head);
   ASSERT_GT(rows.size(), 20u);
-  auto col = [&](const std::string& name) {
-    const auto it = std::find(head.begin(), head.end(), name);
-    EXPECT_NE(it, head.end()) << name;
-    return std::size_t(it - head.begin());
-  };
+  auto col = [&](const std::string& name) { return column(head, name); };
   const std::size_t eps = col("axial_strain"), ratio = col("stress_ratio"),
                     vol = col("volumetric_strain"), top = col("top_force_N"),
-                    bottom = col("bottom_force_N"), e = col("void_ratio");
+                    bottom = col("bottom_force_N"), e = col("void_ratio"),
+                    side = col("side_force_z_N");
+  for (const auto& r : rows) EXPECT_EQ(r[side], 0.0);  // periodic: no side walls
   // Starts isotropic, at the generated void ratio (consolidation from 3 MPa to 80 kPa
   // changes it by little).
   EXPECT_NEAR(rows[0][eps], 0.0, 1e-12);
@@ -167,59 +226,6 @@ dump_interval = 100000000
   fs::remove_all(dir);
 }
 
-// The default scene's physics on the 145-sphere quadrant of tests/data/particles, with
-// the [membrane] and [triaxial.consolidation] tables' keys and the [output] keys given.
-void write_small_scene(const fs::path& file, const std::string& membrane,
-                       const std::string& consolidation, const std::string& output) {
-  std::ofstream(file) << R"([scene]
-name = "small-triaxial"
-[simulation]
-dt_rayleigh_fraction = 0.3
-skin = 0.0005
-[[material]]
-name = "steel"
-shear_modulus = 7.9e10
-poisson_ratio = 0.28
-density = 7800.0
-[[material]]
-name = "platen"
-rigid = true
-[contact]
-friction = 0.096
-restitution = 0.5
-[[contact.pair]]
-materials = ["steel", "platen"]
-friction = 0.228
-[particles]
-file = ")" << DEM_SOURCE_DIR
-                      << R"(/tests/data/particles/small_quadrant.xyzr"
-material = "steel"
-[periodic]
-sectors = 4
-[[wall]]
-name = "bottom"
-point = [0.0, 0.0, 0.0]
-normal = [0.0, 0.0, 1.0]
-material = "platen"
-[[wall]]
-name = "top"
-touch = true
-normal = [0.0, 0.0, -1.0]
-material = "platen"
-[membrane]
-pressure = 8.0e4
-)" << membrane << R"(
-[triaxial.consolidation]
-)" << consolidation << R"(
-[triaxial.shear]
-inertial_number = 2.0e-3
-axial_strain = 0.001
-macro_interval = 200
-[output]
-dump_interval = 100000000
-)" << output << "\n";
-}
-
 // The consolidation stage asks for the radial stress within its tolerance; a membrane that
 // recomputes its cells only beyond a looser stress_tolerance left the default quadrant stalled
 // between the two (130,500 steps at 1.1%; 24,000 with the stage's updates, docs/validation.md).
@@ -236,20 +242,14 @@ TEST(Triaxial, ConsolidationUpdatesTheMembraneBeyondTheStageTolerance) {
   for (const Case c : {Case{0.01, true}, Case{0.6, false}}) {
     fs::remove_all(dir);
     fs::create_directories(dir);
-    write_small_scene(dir / "scene.toml", "stress_tolerance = 0.5",
-                      "tolerance = " + std::to_string(c.stage_tolerance) + "\nmax_steps = 60000",
-                      "");
-    auto sc = scene::load_scene((dir / "scene.toml").string());
-    scene::RunOptions opt;
-    opt.out_dir = (dir / "out").string();
-    opt.quiet = true;
-    scene::run_scene(*sc, opt);
+    SmallScene sc_text;
+    sc_text.membrane = "stress_tolerance = 0.5";
+    sc_text.consolidation =
+        "tolerance = " + std::to_string(c.stage_tolerance) + "\nmax_steps = 60000";
+    write_small_scene(dir / "scene.toml", sc_text);
+    const auto sc = run_in(dir);
     ASSERT_TRUE(sc->triaxial->done());
-    std::ifstream js(dir / "out" / "summary.json");
-    const std::string summary((std::istreambuf_iterator<char>(js)), {});
-    const std::size_t k = summary.find("\"consolidation_steps\"");
-    ASSERT_NE(k, std::string::npos);
-    const double steps = std::stod(summary.substr(summary.find(':', k) + 1));
+    const double steps = summary_number(dir, "consolidation_steps");
     int stage_updates = 0;
     for (const auto& u : sc->membrane->history())
       if (u.trigger == "consolidation") {
@@ -279,9 +279,11 @@ TEST(Triaxial, ConsolidationRampsThePressureGeometrically) {
   const fs::path dir = fs::temp_directory_path() / "dem_test_triaxial_ramp";
   fs::remove_all(dir);
   fs::create_directories(dir);
-  write_small_scene(dir / "scene.toml", "stress_tolerance = 0.02",
-                    "tolerance = 0.01\nramp_from = 3.0e6\nramp_steps = 6000\nmax_steps = 60000",
-                    "timeseries_interval = 100");
+  SmallScene text;
+  text.membrane = "stress_tolerance = 0.02";
+  text.consolidation = "tolerance = 0.01\nramp_from = 3.0e6\nramp_steps = 6000\nmax_steps = 60000";
+  text.output = "timeseries_interval = 100";
+  write_small_scene(dir / "scene.toml", text);
   auto sc = scene::load_scene((dir / "scene.toml").string());
   const scene::Triaxial& tx = *sc->triaxial;
   EXPECT_DOUBLE_EQ(tx.consolidation_pressure(0), 3.0e6);
@@ -299,8 +301,7 @@ TEST(Triaxial, ConsolidationRampsThePressureGeometrically) {
 
   std::vector<std::string> head;
   const auto rows = read_csv(dir / "out" / "timeseries.csv", head);
-  const auto col =
-      std::size_t(std::find(head.begin(), head.end(), "confining_pressure_Pa") - head.begin());
+  const std::size_t col = column(head, "confining_pressure_Pa");
   ASSERT_LT(col, head.size());
   int in_ramp = 0;
   for (const auto& r : rows) {
@@ -310,12 +311,51 @@ TEST(Triaxial, ConsolidationRampsThePressureGeometrically) {
     in_ramp += k < 6000;
   }
   EXPECT_EQ(in_ramp, 59);
-  std::ifstream js(dir / "out" / "summary.json");
-  const std::string summary((std::istreambuf_iterator<char>(js)), {});
-  const std::size_t k = summary.find("\"consolidation_steps\"");
-  ASSERT_NE(k, std::string::npos);
-  EXPECT_GE(std::stod(summary.substr(summary.find(':', k) + 1)), 6000.0);
-  EXPECT_NE(summary.find("\"confining_pressure_pa\": 8.000000e+04"), std::string::npos);
+  EXPECT_GE(summary_number(dir, "consolidation_steps"), 6000.0);
+  EXPECT_DOUBLE_EQ(summary_number(dir, "confining_pressure_pa"), 8.0e4);
+  fs::remove_all(dir);
+}
+
+// Between frictional rigid radial walls the walls carry part of the axial load, so the
+// platen forces differ in equilibrium: macro.csv's side_force_z_N is the walls' share, and
+// the quasi-static check is on the net vertical force F_top - F_bottom + F_side_z (the
+// membrane's forces are horizontal). With periodic boundaries side_force_z_N is 0.
+TEST(Triaxial, RadialWallsCarryTheVerticalForceThePlatensDoNotShare) {
+  const fs::path dir = fs::temp_directory_path() / "dem_test_triaxial_walls";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  specimen::GenerateSpec g = small_spec(true, 0.68, 0.03);
+  g.max_trials = 1;
+  const specimen::GenerateResult spec = specimen::generate(g, nullptr);
+  specimen::write_specimen((dir / "specimen.xyzr").string(), g, spec);
+  SmallScene text;
+  text.particles = (dir / "specimen.xyzr").string();
+  text.boundary = "[radial_walls]\nsectors = 4\nmaterial = \"radial-wall\"";
+  text.membrane = "stress_tolerance = 0.02";
+  text.consolidation = "platens = \"both\"\ntolerance = 0.02\nmax_steps = 30000";
+  text.shear =
+      "platens = \"both\"\ninertial_number = 1.0e-3\naxial_strain = 0.03\nmacro_interval = 1000";
+  write_small_scene(dir / "scene.toml", text);
+  const auto sc = run_in(dir);
+  ASSERT_TRUE(sc->triaxial->done());
+  std::vector<std::string> head;
+  const auto rows = read_csv(dir / "out" / "macro.csv", head);
+  auto col = [&](const std::string& name) { return column(head, name); };
+  const std::size_t eps = col("axial_strain"), top = col("top_force_N"),
+                    bottom = col("bottom_force_N"), side = col("side_force_z_N");
+  double worst_net = 0, largest_side = 0;
+  for (const auto& r : rows) {
+    if (r[eps] < 0.005) continue;
+    const double mean = 0.5 * (r[top] + r[bottom]);
+    worst_net = std::max(worst_net, std::abs(r[top] - r[bottom] + r[side]) / mean);
+    largest_side = std::max(largest_side, std::abs(r[side]) / mean);
+  }
+  // The walls take a share of the load that the check must not count as imbalance...
+  EXPECT_GT(largest_side, 0.01);
+  // ... and the net vertical force on the specimen is small: quasi-static.
+  EXPECT_LT(worst_net, 0.05);
+  std::printf("radial walls: largest wall share %.4f, largest net vertical force %.4f\n",
+              largest_side, worst_net);
   fs::remove_all(dir);
 }
 

@@ -97,6 +97,8 @@ void Triaxial::after_step(Simulation& sim) {
   if (stage_ == Stage::Shear) {
     sum_top_ += boundaries::ServoPlaten::normal_force(sim, p_.top_wall);
     sum_bottom_ += boundaries::ServoPlaten::normal_force(sim, p_.bottom_wall);
+    for (std::size_t w = 0; w < sim.walls.size(); ++w)
+      if (w != p_.top_wall && w != p_.bottom_wall) sum_side_z_ += sim.walls[w].force.z();
     ++summed_;
     const double h = sim.walls[p_.top_wall].point.z() - sim.walls[p_.bottom_wall].point.z();
     strain_ = (h0_ - h) / h0_;
@@ -188,7 +190,8 @@ MacroRow Triaxial::row(const Simulation& sim) {
     s.top_force = sum_top_ / double(summed_);
     s.bottom_force = sum_bottom_ / double(summed_);
   }
-  sum_top_ = sum_bottom_ = 0;
+  const double side_z = summed_ > 0 ? sum_side_z_ / double(summed_) : 0.0;
+  sum_top_ = sum_bottom_ = sum_side_z_ = 0;
   summed_ = 0;
   MacroRow r;
   r.step = sim.counters().step;
@@ -209,6 +212,7 @@ MacroRow Triaxial::row(const Simulation& sim) {
   r.height = s.height;
   r.radial_stress = s.radial_stress;
   r.inertial_number = inertial_;
+  r.side_force_z = side_z;
   return r;
 }
 
@@ -217,18 +221,18 @@ void Triaxial::write_header(std::FILE* f) {
                "step,time_s,axial_strain,sigma1_Pa,sigma1_area_corrected_Pa,sigma3_Pa,"
                "stress_ratio,stress_ratio_area_corrected,volumetric_strain,void_ratio,"
                "coordination,top_force_N,bottom_force_N,area_m2,envelope_area_m2,height_m,"
-               "radial_stress_Pa,"
-               "inertial_number\n");
+               "radial_stress_Pa,inertial_number,side_force_z_N\n");
 }
 
 void Triaxial::write_row(std::FILE* f, const MacroRow& r) {
   std::fprintf(
       f,
       "%llu,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%.6f,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,"
-      "%.4e\n",
+      "%.4e,%.8e\n",
       (unsigned long long)r.step, r.time, r.axial_strain, r.sigma1, r.sigma1_area, r.sigma3,
       r.ratio, r.ratio_area, r.volumetric_strain, r.void_ratio, r.coordination, r.top_force,
-      r.bottom_force, r.area, r.envelope_area, r.height, r.radial_stress, r.inertial_number);
+      r.bottom_force, r.area, r.envelope_area, r.height, r.radial_stress, r.inertial_number,
+      r.side_force_z);
 }
 
 void Triaxial::record(const MacroRow& r) {
@@ -236,7 +240,8 @@ void Triaxial::record(const MacroRow& r) {
   if (r.ratio_area > peak_area_) peak_area_ = r.ratio_area, peak_area_strain_ = r.axial_strain;
   if (r.axial_strain > 0.005) {
     const double mean = 0.5 * (r.top_force + r.bottom_force);
-    if (mean > 0) balance_ = std::max(balance_, std::abs(r.top_force - r.bottom_force) / mean);
+    if (mean > 0)
+      balance_ = std::max(balance_, std::abs(r.top_force - r.bottom_force + r.side_force_z) / mean);
   }
 }
 
@@ -275,7 +280,7 @@ template <class A>
 void Triaxial::state(A& ar) {
   ar(stage_, stage_start_, consolidation_steps_, steady_, worst_error_, s0_, n0_, h0_, rate_);
   ar(inertial_, strain_, area_known_, peak_, peak_strain_, peak_area_, peak_area_strain_);
-  ar(balance_, sum_top_, sum_bottom_, summed_, log_, next_dump_, dump_request_);
+  ar(balance_, sum_top_, sum_bottom_, sum_side_z_, summed_, log_, next_dump_, dump_request_);
   part_state(ar, *servo_top_);
   if (servo_bottom_) part_state(ar, *servo_bottom_);
 }

@@ -196,8 +196,10 @@ def main():
                      f"{s['wall_seconds'] / 60:.1f} min |")
         else:
             L.append(f"| {name} | not run | | | | | | |")
-    L += ["", "Quasi-static check: largest |F_top - F_bottom| / mean beyond 0.5% axial strain, "
-          "the forces averaged over each macro.csv interval (target 2%).", "",
+    L += ["", "Quasi-static check (platen imbalance): largest |F_top - F_bottom + F_side_z| / "
+          "mean platen force beyond 0.5% axial strain, the forces averaged over each macro.csv "
+          "interval (target 2%); F_side_z, the radial walls' vertical force, is zero with "
+          "periodic boundaries.", "",
           "Table 1 (void ratio e and coordination number N against axial strain):", "",
           "| axial strain | paper mono e | ours | paper mono N | ours | paper poly e | ours | "
           "paper poly N | ours |", "|---|---|---|---|---|---|---|---|---|"]

@@ -59,6 +59,10 @@ struct MacroRow {
          ratio_area = 0, volumetric_strain = 0, void_ratio = 0, coordination = 0, top_force = 0,
          bottom_force = 0, area = 0, envelope_area = 0, height = 0, radial_stress = 0,
          inertial_number = 0;
+  // z force the spheres exert on the walls other than the platens (the rigid radial walls;
+  // 0 with periodic boundaries), mean over the interval [N]. In equilibrium
+  // top_force - bottom_force + side_force_z = 0: the membrane's forces are horizontal.
+  double side_force_z = 0;
 };
 
 class Triaxial : public StepHook {
@@ -122,9 +126,11 @@ class Triaxial : public StepHook {
   double h0_ = 0, rate_ = 0, inertial_ = 0, strain_ = 0;
   bool area_known_ = false;
   double peak_ = -1, peak_strain_ = 0, peak_area_ = -1, peak_area_strain_ = 0;
-  double balance_ = 0;  // largest |F_top - F_bottom| / mean beyond 0.5% axial strain
+  // Largest |F_top - F_bottom + F_side_z| / mean platen force beyond 0.5% axial strain: the
+  // net vertical force on the specimen (the platens' difference with periodic boundaries).
+  double balance_ = 0;
   // Platen forces summed over the steps since the last row (means over the interval).
-  double sum_top_ = 0, sum_bottom_ = 0;
+  double sum_top_ = 0, sum_bottom_ = 0, sum_side_z_ = 0;
   std::uint64_t summed_ = 0;
   std::string log_;
   std::size_t next_dump_ = 0;
