@@ -125,13 +125,18 @@ std::size_t column(const std::vector<std::string>& head, const std::string& name
   return std::size_t(it - head.begin());
 }
 
-// Loads DIR/scene.toml and runs it quietly into DIR/out.
-std::unique_ptr<scene::Scene> run_in(const fs::path& dir) {
-  auto sc = scene::load_scene((dir / "scene.toml").string());
+// Runs a loaded scene quietly into DIR/out.
+void run_quietly(scene::Scene& sc, const fs::path& dir) {
   scene::RunOptions opt;
   opt.out_dir = (dir / "out").string();
   opt.quiet = true;
-  scene::run_scene(*sc, opt);
+  scene::run_scene(sc, opt);
+}
+
+// Loads DIR/scene.toml and runs it quietly into DIR/out.
+std::unique_ptr<scene::Scene> run_in(const fs::path& dir) {
+  auto sc = scene::load_scene((dir / "scene.toml").string());
+  run_quietly(*sc, dir);
   return sc;
 }
 
@@ -164,10 +169,7 @@ TEST(Triaxial, SmallQuadrantEndToEnd) {
   write_small_scene(dir / "scene.toml", text);
   auto sc = scene::load_scene((dir / "scene.toml").string());
   ASSERT_TRUE(sc->triaxial);
-  scene::RunOptions opt;
-  opt.out_dir = (dir / "out").string();
-  opt.quiet = true;
-  scene::run_scene(*sc, opt);
+  run_quietly(*sc, dir);
   const scene::Triaxial& tx = *sc->triaxial;
   ASSERT_TRUE(tx.done());
   EXPECT_NEAR(tx.inertial_number(), 1e-3, 1e-12);
@@ -291,10 +293,7 @@ TEST(Triaxial, ConsolidationRampsThePressureGeometrically) {
   EXPECT_DOUBLE_EQ(tx.consolidation_pressure(6000), 8.0e4);
   EXPECT_DOUBLE_EQ(tx.consolidation_pressure(60000), 8.0e4);
   EXPECT_DOUBLE_EQ(sc->membrane->params().pressure, 3.0e6);  // before the first step
-  scene::RunOptions opt;
-  opt.out_dir = (dir / "out").string();
-  opt.quiet = true;
-  scene::run_scene(*sc, opt);
+  run_quietly(*sc, dir);
   ASSERT_TRUE(tx.done());
   EXPECT_DOUBLE_EQ(tx.confining_pressure(), 8.0e4);
   EXPECT_DOUBLE_EQ(sc->membrane->params().pressure, 8.0e4);
@@ -354,6 +353,8 @@ TEST(Triaxial, RadialWallsCarryTheVerticalForceThePlatensDoNotShare) {
   EXPECT_GT(largest_side, 0.01);
   // ... and the net vertical force on the specimen is small: quasi-static.
   EXPECT_LT(worst_net, 0.05);
+  // summary.json's quasi-static figure is that net force, not the platens' difference.
+  EXPECT_NEAR(summary_number(dir, "platen_force_imbalance_max"), worst_net, 1e-6);
   std::printf("radial walls: largest wall share %.4f, largest net vertical force %.4f\n",
               largest_side, worst_net);
   fs::remove_all(dir);

@@ -71,9 +71,10 @@ void Triaxial::after_step(Simulation& sim) {
     // The membrane lets its radial stress drift by its own stress_tolerance (2% in the
     // scenes of scenes/triaxial/) before it recomputes its cells, while this stage asks for
     // p_.tolerance (1%): between the two the consolidation stalled, e.g. 130,500 steps at
-    // 1.1% in mono-periodic-patch (docs/validation.md). So at a check that finds the radial
-    // stress off by more than the stage's tolerance, the stage has the membrane update.
-    // (After the ramp: during it the radial stress lags the falling pressure by design.)
+    // 1.1% in the default quadrant under the patch rule (docs/validation.md, stop 20). So at a
+    // check that finds the radial stress off by more than the stage's tolerance, the stage has the
+    // membrane update. (After the ramp: during it the radial stress lags the falling pressure by
+    // design.)
     if (k >= p_.ramp_steps && std::abs(s.radial_stress - pk) >= p_.tolerance * pk &&
         p_.tolerance < mem_->params().stress_tolerance)
       mem_->update(sim, "consolidation");

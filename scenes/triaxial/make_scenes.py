@@ -84,10 +84,9 @@ dump_interval = {dump_interval}
 
 # Every specimen of specimens/ was generated under 3000 kPa; consolidation unloads it to the
 # scene's pressure over RAMP's steps instead of at once (a sudden drop shook the polydisperse
-# quadrant 0.016 denser in void ratio; docs/validation.md, "Unloading from the generation
-# pressure").
-GENERATION_PRESSURE = 3.0e6
-RAMP = "\nramp_from = 3.0e6  # the specimens' generation pressure\nramp_steps = 60000"
+# quadrant 0.016 denser in void ratio; docs/validation.md, "Stop 20", the unloading ramp).
+GENERATION_PRESSURE = "3.0e6"
+RAMP = f"\nramp_from = {GENERATION_PRESSURE}  # the specimens' generation pressure\nramp_steps = 60000"
 PERIODIC = "\n[periodic]\nsectors = 4\n"
 WALLS = '\n[radial_walls]\nsectors = 4\nmaterial = "radial-wall"\n'
 WALL_MATERIAL = '\n[[material]]\nname = "radial-wall"\nrigid = true\n'
@@ -107,7 +106,7 @@ def scene(name, title, figure, specimen="mono-quadrant", fbb=0.096, fbd=0.228, w
         platens_text="both platens" if platens == "both" else "the top platen",
         dump_interval=dump_interval, macro_interval=macro_interval,
         pressure=pressure, pressure_kpa=f"{float(pressure) / 1e3:g}", envelope=envelope,
-        ramp="" if float(pressure) == GENERATION_PRESSURE else RAMP)
+        ramp="" if float(pressure) == float(GENERATION_PRESSURE) else RAMP)
 
 
 SCENES = [

@@ -184,10 +184,14 @@ def main():
           "|---|---|---|---|---|---|---|---|"]
     others = ["fbb-0.178", "fbb-0.268", "fbd-0", "fbd-0.05", "fbd-0.1", "fbd-0.3",
               "mono-periodic-dense", "mono-periodic-3000kpa", "mono-periodic-10k", "mono-cylinder",
-              "mono-periodic-band", "poly-periodic-band", "mono-cylinder-band",
-              "walls-fbd0-band", "walls-fbd0.096-band", "walls-fbd0.228-band"]
-    for name in ["mono-periodic", "poly-periodic"] + others:
+              "mono-periodic-band", "poly-periodic-band"]
+    # Written by make_scenes.py but not run by default (run_triaxial.sh): listed when run.
+    optional = ["mono-cylinder-band", "walls-fbd0-band", "walls-fbd0.096-band",
+                "walls-fbd0.228-band"]
+    for name in ["mono-periodic", "poly-periodic"] + others + optional:
         s = load(a.runs, name)
+        if not s and name in optional:
+            continue
         if s:
             e0, e1 = envelope_peaks(s)
             L.append(f"| {name} | {s['phi_peak_deg']:.2f}° | {s['phi_peak_area_corrected_deg']:.2f}° "
