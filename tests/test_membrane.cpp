@@ -76,12 +76,13 @@ struct Confined {
 };
 
 // A loose quadrant packing between two fixed platens, confined by the membrane alone.
-void confined(Confined& c, double pressure, double tolerance, double limit, int threads_min) {
+void confined(Confined& c, double pressure, double tolerance, double limit, int threads_min,
+              double platen_friction = 0.0) {
   Simulation& s = c.sim;
   const auto m = dem::test::add_material(s, "soft", 5e7, 0.3, 2500);
   const auto rigid = dem::test::add_rigid(s, "platen");
   s.materials.set_default(0.2, 0.5);
-  s.materials.set_pair(m, rigid, 0.0, 0.5);
+  s.materials.set_pair(m, rigid, platen_friction, 0.5);
   const double H = 0.03;
   for (const auto& sp : dem::test::wedge_spheres(4, 220, 3, false, 0.0, 1.0, 0.03, H))
     s.add_particle(s.particles().size(), sp.x, sp.r, m);
@@ -124,6 +125,69 @@ TEST(Membrane, ConfinesToRestAtItsPressure) {
   EXPECT_NEAR(m.radial_stress(c.sim), p, 0.02 * p);
 }
 
+// Confined at twice the pressure and then unloaded, the specimen comes to rest with its ends
+// held where the frictional platens let them: its internal radial stress (5% below the
+// pressure here; above it in the triaxial scenes, docs/validation.md) is not the membrane's.
+// The membrane's share of it (carried_stress: the walls' moment taken out) is the membrane's
+// own moment.
+TEST(Membrane, CarriedStressLeavesOutThePlatensFriction) {
+  Confined c;
+  const double p = 2e4;
+  confined(c, 2.0 * p, 1e9, 0.0005, 1000, 0.5);
+  c.sim.run(15000);
+  c.membrane->set_pressure(p);
+  c.sim.run(15000);
+  const Membrane& m = *c.membrane;
+  ASSERT_LT(c.sim.kinetic_energy_translational(), 1e-9);
+  // The membrane's own moment: p sum(A rho) / 2V, V the wedge of radius R_c between the
+  // platens (the cells are on S', so the sum is p (sum A) R_c up to the spread of rho).
+  const auto ids = m.member_ids(c.sim);
+  const auto& q = c.sim.particles();
+  double a_rho = 0.0;
+  for (std::size_t k = 0; k < ids.size(); ++k) {
+    const std::size_t i = c.sim.index_of_id(ids[k]);
+    a_rho += m.member_areas()[k] * std::hypot(q.x[i], q.y[i]);
+  }
+  const double rc = m.last_update().radius;
+  const double h = c.sim.walls[1].point.z() - c.sim.walls[0].point.z();
+  const double own = p * a_rho / (2.0 * 0.25 * std::numbers::pi * rc * rc * h);
+  const double radial = m.radial_stress(c.sim), carried = m.carried_stress(c.sim);
+  EXPECT_NEAR(carried, own, 1e-3 * p);
+  EXPECT_GT(std::abs(radial - carried), 0.02 * p) << "the platens' friction carries part of it";
+  // The walls' moment is friction only: its horizontal trace vanishes without friction.
+  Confined f;
+  confined(f, p, 1e9, 0.0005, 1000, 0.0);
+  f.sim.run(300);
+  const Mat3 w = f.sim.wall_moment();
+  EXPECT_EQ(w(0, 0) + w(1, 1), 0.0);
+}
+
+// The walls' two sums against one sphere sliding on a frictional floor: the branch from the
+// contact point and the contact point itself add up to the centre, f (x) x.
+TEST(Membrane, WallVirialAndMomentAddUpToTheForceTimesTheCentre) {
+  Simulation s;
+  const auto m = dem::test::add_material(s, "m", 7e10, 0.3, 2700);
+  const auto rigid = dem::test::add_rigid(s, "floor");
+  s.materials.set_default(0.3, 0.5);
+  s.params.dt = 1e-8;
+  s.params.skin = 1e-4;
+  s.walls.push_back(dem::test::floor_wall(rigid, 0.0));
+  const double r = 0.002;
+  s.add_particle(1, Vec3(0.03, -0.02, r - 1e-6), r, m, Vec3(0.5, 0.2, 0.0));
+  s.initialise();
+  s.run(20);
+  const Vec3 f = s.walls[0].force;  // on the wall: minus the force on the sphere
+  ASSERT_GT(std::hypot(f.x(), f.y()), 1e-3 * std::abs(f.z())) << "the contact is sliding";
+  const auto& q = s.particles();
+  const Vec3 x(q.x[0], q.y[0], q.z[0]);
+  const Mat3 want = -f * x.transpose();
+  const Mat3 got = s.wall_virial() + s.wall_moment();
+  EXPECT_LT((got - want).norm(), 1e-12 * want.norm());
+  // Horizontal trace of the moment: the friction's, f_t . x_c.
+  const Mat3 w = s.wall_moment();
+  EXPECT_NEAR(w(0, 0) + w(1, 1), -(f.x() * x.x() + f.y() * x.y()), 1e-12 * f.norm());
+}
+
 TEST(Membrane, UpdatePolicyFiresOnEachTriggerAndNotOtherwise) {
   const double p = 2e4;
   {
@@ -151,7 +215,7 @@ TEST(Membrane, UpdatePolicyFiresOnEachTriggerAndNotOtherwise) {
     for (const auto& u : c.membrane->history()) {
       EXPECT_TRUE(u.trigger == "start" || u.trigger == "stress") << u.trigger;
       if (u.trigger == "stress") {
-        EXPECT_GT(std::abs(u.radial_stress - p), 0.05 * p);
+        EXPECT_GT(std::abs(u.carried_stress - p), 0.05 * p);
       }
     }
   }

@@ -162,7 +162,9 @@ TEST(Triaxial, SmallQuadrantEndToEnd) {
   SmallScene text;
   text.particles = (dir / "specimen.xyzr").string();
   text.membrane = "stress_tolerance = 0.02";
-  text.consolidation = "tolerance = 0.01";
+  // The scenes' protocol: the pressure ramps down from the generation's 3 MPa (a sudden drop
+  // lets the specimen spring out and settle elsewhere: e 0.012 below the generated one here).
+  text.consolidation = "tolerance = 0.01\nramp_from = 3.0e6\nramp_steps = 10000";
   text.shear =
       "inertial_number = 1.0e-3\naxial_strain = 0.08\nmacro_interval = 2000\n"
       "dump_strains = [0.02, 0.05]";
@@ -173,6 +175,10 @@ TEST(Triaxial, SmallQuadrantEndToEnd) {
   const scene::Triaxial& tx = *sc->triaxial;
   ASSERT_TRUE(tx.done());
   EXPECT_NEAR(tx.inertial_number(), 1e-3, 1e-12);
+  // At rest by the stage's test (frictional platens: the membrane's share of the radial
+  // stress), not stopped by max_steps.
+  EXPECT_LT(summary_number(dir, "consolidation_steps"),
+            double(scene::TriaxialParams{}.consolidation_max_steps));
 
   std::vector<std::string> head;
   const auto rows = read_csv(dir / "out" / "macro.csv", head);
@@ -183,8 +189,8 @@ TEST(Triaxial, SmallQuadrantEndToEnd) {
                     bottom = col("bottom_force_N"), e = col("void_ratio"),
                     side = col("side_force_z_N");
   for (const auto& r : rows) EXPECT_EQ(r[side], 0.0);  // periodic: no side walls
-  // Starts isotropic, at the generated void ratio (consolidation from 3 MPa to 80 kPa
-  // changes it by little).
+  // Starts isotropic, at the generated void ratio (consolidation from 3 MPa to 80 kPa along
+  // the ramp changes it by little).
   EXPECT_NEAR(rows[0][eps], 0.0, 1e-12);
   EXPECT_NEAR(rows[0][ratio], 0.0, 0.02);
   EXPECT_NEAR(rows[0][e], spec.void_ratio, 0.01);
@@ -257,7 +263,7 @@ TEST(Triaxial, ConsolidationUpdatesTheMembraneBeyondTheStageTolerance) {
       if (u.trigger == "consolidation") {
         ++stage_updates;
         EXPECT_LE(double(u.step), steps) << "a stage update after consolidation";
-        EXPECT_GT(std::abs(u.radial_stress - 8.0e4), c.stage_tolerance * 8.0e4);
+        EXPECT_GT(std::abs(u.carried_stress - 8.0e4), c.stage_tolerance * 8.0e4);
       }
     if (c.expect_stage_updates) {
       EXPECT_GT(stage_updates, 0);

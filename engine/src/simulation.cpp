@@ -429,20 +429,30 @@ Mat3 Simulation::contact_virial() const {
   return s;
 }
 
-Mat3 Simulation::wall_virial() const {
+Mat3 Simulation::wall_force_sum(bool about_origin) const {
   Mat3 s = Mat3::Zero();
   const WallContactList& wc = wall_contacts_;
   for (std::size_t w = 0; w < walls.size(); ++w) {
     const PlanarWall& wl = walls[w];
     for (std::int32_t c = wc.wall_begin[w]; c < wc.wall_begin[w + 1]; ++c) {
       const std::int32_t i = wc.particle[c];
-      const double dist = (Vec3(p_.x[i], p_.y[i], p_.z[i]) - wl.point).dot(wl.normal);
+      const Vec3 x(p_.x[i], p_.y[i], p_.z[i]);
+      const double dist = (x - wl.point).dot(wl.normal);
       if (!(dist < p_.radius[i])) continue;
-      s += particle_weight(std::size_t(i)) * Vec3(wc.fx[c], wc.fy[c], wc.fz[c]) *
-           (dist * wl.normal).transpose();
+      // The branch from the contact point to the centre, or the contact point itself.
+      const Vec3 arm = about_origin ? Vec3(x - dist * wl.normal) : Vec3(dist * wl.normal);
+      s += particle_weight(std::size_t(i)) * Vec3(wc.fx[c], wc.fy[c], wc.fz[c]) * arm.transpose();
     }
   }
   return s;
+}
+
+Mat3 Simulation::wall_virial() const {
+  return wall_force_sum(false);
+}
+
+Mat3 Simulation::wall_moment() const {
+  return wall_force_sum(true);
 }
 
 double Simulation::wall_normal_stiffness(std::size_t wall) const {

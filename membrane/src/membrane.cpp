@@ -130,17 +130,28 @@ void Membrane::remap_after_rebuild(const Simulation& sim) {
   seen_rebuilds_ = sim.counters().rebuilds;
 }
 
-double Membrane::radial_stress(const Simulation& sim) const {
+double Membrane::horizontal_stress(const Simulation& sim, bool carried) const {
   const double h = sim.walls[p_.top_wall].point.z() - sim.walls[p_.bottom_wall].point.z();
   const double volume = 0.5 * wedge_angle(p_.sectors) * radius_ * radius_ * h;
   if (!(volume > 0.0)) return 0.0;
   // The mean horizontal normal stress (sigma_xx + sigma_yy)/2 of the Love–Weber average:
-  // in equilibrium it equals the membrane's p sum(rho A)/(R_c sum A), i.e. p, whatever the
-  // split between radial and hoop stress inside the specimen.
+  // in equilibrium it equals the boundary's moment, the membrane's p sum(rho A)/(R_c sum A),
+  // i.e. p, whatever the split between radial and hoop stress inside the specimen, plus the
+  // walls' (-wall_moment): a frictional platen holds back the radial expansion of an
+  // unloaded specimen (+1.2 to +6.6% on radial_stress at rest, docs/validation.md, stop 20).
   // Sphere–wall contacts count too: rigid radial walls carry part of the horizontal stress
-  // (platen contacts add nothing to xx and yy).
-  const Mat3 v = sim.contact_virial() + sim.wall_virial();
+  // (platen contacts add nothing to xx and yy of wall_virial).
+  Mat3 v = sim.contact_virial() + sim.wall_virial();
+  if (carried) v += sim.wall_moment();
   return 0.5 * (v(0, 0) + v(1, 1)) / volume;
+}
+
+double Membrane::radial_stress(const Simulation& sim) const {
+  return horizontal_stress(sim, false);
+}
+
+double Membrane::carried_stress(const Simulation& sim) const {
+  return horizontal_stress(sim, true);
 }
 
 void Membrane::update(Simulation& sim, const std::string& trigger) {
@@ -149,7 +160,7 @@ void Membrane::update(Simulation& sim, const std::string& trigger) {
   MembraneUpdate u;
   u.step = sim.counters().step;
   u.trigger = trigger;
-  u.radial_stress = radius_ > 0.0 ? radial_stress(sim) : 0.0;
+  u.carried_stress = radius_ > 0.0 ? carried_stress(sim) : 0.0;
 
   double r_max = 0.0, r_min = INFINITY;
   for (std::size_t q = 0; q < nr; ++q) {
@@ -222,7 +233,7 @@ void Membrane::update(Simulation& sim, const std::string& trigger) {
   u.spheres = members_.size();
   u.radius = radius_;
   u.coverage_error = v.coverage_error;
-  if (trigger == "start") u.radial_stress = radial_stress(sim);
+  if (trigger == "start") u.carried_stress = carried_stress(sim);
   last_ = u;
   history_.push_back(u);
   ++updates_;
@@ -263,7 +274,7 @@ void Membrane::add_forces(Simulation& sim) {
     if (displaced_beyond_limit(sim)) {
       update(sim, "displacement");
     } else if (p_.check_interval > 0 && sim.counters().step % p_.check_interval == 0) {
-      const double s = radial_stress(sim);
+      const double s = carried_stress(sim);
       if (std::abs(s - p_.pressure) > p_.stress_tolerance * p_.pressure) update(sim, "stress");
     }
   }
@@ -354,7 +365,7 @@ void Membrane::write_cells(const Simulation& sim, const std::string& path) const
 
 template <class A>
 void serialize(A& ar, MembraneUpdate& u) {
-  ar(u.step, u.spheres, u.radius, u.coverage_error, u.radial_stress, u.trigger);
+  ar(u.step, u.spheres, u.radius, u.coverage_error, u.carried_stress, u.trigger);
 }
 
 template <class A>

@@ -116,7 +116,7 @@ Outputs::Outputs(const Scene& scene, std::string dir, bool resume)
     if (membrane_)
       std::fprintf(ts_,
                    ",membrane_spheres,membrane_coverage_error,membrane_force_N,"
-                   "radial_stress_Pa,confining_pressure_Pa");
+                   "radial_stress_Pa,confining_pressure_Pa,carried_stress_Pa");
     std::fprintf(ts_, "\n");
   }
   if (cfg_.dump_interval > 0) {
@@ -143,9 +143,10 @@ void Outputs::write_timeseries_row(const Simulation& sim) {
   for (const auto& w : sim.walls)
     std::fprintf(ts_, ",%.10e,%.10e,%.10e", w.force.x(), w.force.y(), w.force.z());
   if (membrane_)
-    std::fprintf(ts_, ",%zu,%.3e,%.10e,%.10e,%.10e", membrane_->sphere_count(),
+    std::fprintf(ts_, ",%zu,%.3e,%.10e,%.10e,%.10e,%.10e", membrane_->sphere_count(),
                  membrane_->last_update().coverage_error, membrane_->total_force(sim),
-                 membrane_->radial_stress(sim), membrane_->params().pressure);
+                 membrane_->radial_stress(sim), membrane_->params().pressure,
+                 membrane_->carried_stress(sim));
   std::fprintf(ts_, "\n");
   std::fflush(ts_);
 }
@@ -192,12 +193,12 @@ void Outputs::write_membrane_log() {
     if (!log_) throw InputError(path + ": cannot create");
     std::fprintf(log_,
                  "step,trigger,membrane_spheres,radius_m,coverage_error,"
-                 "radial_stress_before_Pa,confining_pressure_Pa\n");
+                 "carried_stress_before_Pa,confining_pressure_Pa\n");
   }
   for (; logged_ < h.size(); ++logged_) {
     const auto& u = h[logged_];
     std::fprintf(log_, "%llu,%s,%zu,%.10e,%.3e,%.10e,%.10e\n", (unsigned long long)u.step,
-                 u.trigger.c_str(), u.spheres, u.radius, u.coverage_error, u.radial_stress,
+                 u.trigger.c_str(), u.spheres, u.radius, u.coverage_error, u.carried_stress,
                  membrane_->params().pressure);
   }
   std::fflush(log_);

@@ -35,6 +35,7 @@ SpecimenState measure_specimen(const Simulation& sim, const membrane::Membrane& 
   s.top_force = boundaries::ServoPlaten::normal_force(sim, top_wall);
   s.bottom_force = boundaries::ServoPlaten::normal_force(sim, bottom_wall);
   s.radial_stress = m.radial_stress(sim);
+  s.carried_stress = m.carried_stress(sim);
   s.mean_stress =
       s.volume > 0.0 ? (sim.contact_virial() + sim.wall_virial()).trace() / (3.0 * s.volume) : 0.0;
   return s;

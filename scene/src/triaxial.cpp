@@ -61,10 +61,15 @@ void Triaxial::after_step(Simulation& sim) {
     const SpecimenState s = measure_specimen(sim, *mem_, p_.bottom_wall, p_.top_wall);
     servo_top_->set_area(s.area);
     if (servo_bottom_) servo_bottom_->set_area(s.area);
-    // Errors against the pressure of the moment (sigma3 once the ramp is over).
+    // Errors against the pressure of the moment (sigma3 once the ramp is over). The radial
+    // one is the membrane's share of the horizontal stress (Membrane::carried_stress): the
+    // friction of the platens holds back the unloaded specimen's expansion, which locks in
+    // 1.2-6.6% more radial stress that no membrane update removes; with radial_stress the
+    // frictional scenes never came to rest by this test although their kinetic energy was
+    // 5.8e-8 J (docs/validation.md, stop 20).
     worst_error_ =
         std::max({std::abs(s.top_force / s.area - pk), std::abs(s.bottom_force / s.area - pk),
-                  std::abs(s.radial_stress - pk)}) /
+                  std::abs(s.carried_stress - pk)}) /
         pk;
     const bool ok = k >= p_.ramp_steps && worst_error_ < p_.tolerance;
     steady_ = ok ? steady_ + 1 : 0;
@@ -75,7 +80,7 @@ void Triaxial::after_step(Simulation& sim) {
     // check that finds the radial stress off by more than the stage's tolerance, the stage has the
     // membrane update. (After the ramp: during it the radial stress lags the falling pressure by
     // design.)
-    if (k >= p_.ramp_steps && std::abs(s.radial_stress - pk) >= p_.tolerance * pk &&
+    if (k >= p_.ramp_steps && std::abs(s.carried_stress - pk) >= p_.tolerance * pk &&
         p_.tolerance < mem_->params().stress_tolerance)
       mem_->update(sim, "consolidation");
     const bool out_of_steps = step - stage_start_ >= p_.consolidation_max_steps;
@@ -83,10 +88,12 @@ void Triaxial::after_step(Simulation& sim) {
       char buf[400];
       std::snprintf(buf, sizeof buf,
                     "consolidation %s after %llu steps: platens %.4g / %.4g Pa, radial %.4g Pa "
-                    "at sigma3 = %.4g Pa; void ratio %.4f, coordination %.3f\n",
+                    "(membrane's share %.4g Pa) at sigma3 = %.4g Pa; void ratio %.4f, "
+                    "coordination %.3f\n",
                     out_of_steps && steady_ < 2 ? "NOT at rest (max_steps reached)" : "done",
                     (unsigned long long)(step - stage_start_), s.top_force / s.area,
-                    s.bottom_force / s.area, s.radial_stress, s3_, s.void_ratio, s.coordination);
+                    s.bottom_force / s.area, s.radial_stress, s.carried_stress, s3_, s.void_ratio,
+                    s.coordination);
       log_ += buf;
       if (out_of_steps && steady_ < 2)
         log_ += "warning: shearing starts from a specimen that is not at rest\n";
@@ -212,6 +219,7 @@ MacroRow Triaxial::row(const Simulation& sim) {
   r.envelope_area = s.envelope_area;
   r.height = s.height;
   r.radial_stress = s.radial_stress;
+  r.carried_stress = s.carried_stress;
   r.inertial_number = inertial_;
   r.side_force_z = side_z;
   return r;
@@ -222,18 +230,18 @@ void Triaxial::write_header(std::FILE* f) {
                "step,time_s,axial_strain,sigma1_Pa,sigma1_area_corrected_Pa,sigma3_Pa,"
                "stress_ratio,stress_ratio_area_corrected,volumetric_strain,void_ratio,"
                "coordination,top_force_N,bottom_force_N,area_m2,envelope_area_m2,height_m,"
-               "radial_stress_Pa,inertial_number,side_force_z_N\n");
+               "radial_stress_Pa,inertial_number,side_force_z_N,carried_stress_Pa\n");
 }
 
 void Triaxial::write_row(std::FILE* f, const MacroRow& r) {
   std::fprintf(
       f,
       "%llu,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,%.6f,%.8e,%.8e,%.8e,%.8e,%.8e,%.8e,"
-      "%.4e,%.8e\n",
+      "%.4e,%.8e,%.8e\n",
       (unsigned long long)r.step, r.time, r.axial_strain, r.sigma1, r.sigma1_area, r.sigma3,
       r.ratio, r.ratio_area, r.volumetric_strain, r.void_ratio, r.coordination, r.top_force,
       r.bottom_force, r.area, r.envelope_area, r.height, r.radial_stress, r.inertial_number,
-      r.side_force_z);
+      r.side_force_z, r.carried_stress);
 }
 
 void Triaxial::record(const MacroRow& r) {
@@ -274,7 +282,7 @@ void Triaxial::write_summary(std::FILE* f) const {
 template <class A>
 void serialize(A& ar, SpecimenState& s) {
   ar(s.height, s.area, s.envelope_area, s.volume, s.solid_volume, s.void_ratio, s.coordination);
-  ar(s.top_force, s.bottom_force, s.radial_stress, s.mean_stress);
+  ar(s.top_force, s.bottom_force, s.radial_stress, s.carried_stress, s.mean_stress);
 }
 
 template <class A>

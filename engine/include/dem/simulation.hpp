@@ -187,6 +187,13 @@ class Simulation {
   /// on the wall to the sphere's centre: the part of the Love–Weber sum a wall-bounded volume
   /// adds at its walls (platens give only the z column, radial walls the horizontal ones).
   Mat3 wall_virial() const;
+  /// Sum over the touching sphere–wall contacts of f (x) x_c, x_c the contact point on the
+  /// wall (weighted as wall_virial): the walls' moment about the origin. With the two above,
+  /// contact_virial + wall_virial + wall_moment = sum over spheres of (contact force) (x) x,
+  /// exactly; in equilibrium that is minus the moment of every other force (a membrane's).
+  /// Its horizontal trace is the walls' friction alone when the walls pass through the z axis
+  /// or are horizontal (the normal force of such a wall has no horizontal moment about it).
+  Mat3 wall_moment() const;
   /// Sum over the wall's touching contacts of dF_n/d(delta) = 2 E* sqrt(R* delta).
   double wall_normal_stiffness(std::size_t wall) const;
   /// Volume that the walls enclose when six walls form an axis-aligned box; 0 otherwise.
@@ -200,6 +207,8 @@ class Simulation {
 
  private:
   void compute_masses();
+  /// wall_virial (about_origin false) or wall_moment (true).
+  Mat3 wall_force_sum(bool about_origin) const;
   void choose_kernel();
   /// ghost_begin_ from the ghosts' owners (ghosts are listed by owner).
   void index_ghosts_by_owner();

@@ -15,9 +15,9 @@
 // Forces: every step each membrane sphere receives pressure * area, radially inwards,
 // through its centre.
 // Updates: the set and the areas are recomputed when a sphere has moved more than
-// `displacement_limit` since the last update, or when the internal radial stress differs
-// from the pressure by more than `stress_tolerance` (relative), checked every
-// `check_interval` steps.
+// `displacement_limit` since the last update, or when the internal radial stress (less the
+// walls' friction share: carried_stress) differs from the pressure by more than
+// `stress_tolerance` (relative), checked every `check_interval` steps.
 #pragma once
 #include <cstdint>
 #include <numbers>
@@ -48,7 +48,7 @@ struct MembraneUpdate {
   std::size_t spheres = 0;
   double radius = 0.0;          // R_c of the unrolled surface [m]
   double coverage_error = 0.0;  // |sum of cell areas - area of S'| / area of S'
-  double radial_stress = 0.0;   // internal radial stress before the update [Pa]
+  double carried_stress = 0.0;  // Membrane::carried_stress before the update [Pa]
   std::string trigger;          // "start", "displacement", "stress" or "consolidation"
 };
 
@@ -92,6 +92,14 @@ class Membrane : public ForceContributor {
   /// radius R_c between the platens. (The radial component alone, with the radial direction
   /// at each contact, is lower by the hoop/radial anisotropy: 10% in tests/test_membrane.)
   double radial_stress(const Simulation& sim) const;
+  /// The part of radial_stress that the membrane carries: radial_stress plus the horizontal
+  /// trace of the walls' moment over 2V (Simulation::wall_moment), i.e. less the share of the
+  /// platens' and radial walls' friction. It is (1/2V) times the horizontal trace of
+  /// sum (contact force) (x) x over the spheres, so in equilibrium it is the membrane's own
+  /// p sum(rho A)/(R_c sum A) = p whatever the walls' friction has locked in. The update
+  /// trigger and the triaxial consolidation compare it with the pressure: the membrane cannot
+  /// correct the friction's share, only its own.
+  double carried_stress(const Simulation& sim) const;
 
   const MembraneParams& params() const { return p_; }
   /// Changes the pressure (the triaxial consolidation's ramp); the cells stay as they are.
@@ -122,6 +130,8 @@ class Membrane : public ForceContributor {
 
  private:
   void remap_after_rebuild(const Simulation& sim);
+  /// radial_stress, or (carried) carried_stress.
+  double horizontal_stress(const Simulation& sim, bool carried) const;
   /// Has some sphere moved more than displacement_limit since the last update?
   bool displaced_beyond_limit(const Simulation& sim);
   template <class A>

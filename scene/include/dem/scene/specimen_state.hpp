@@ -29,6 +29,7 @@ struct SpecimenState {
   double coordination = 0.0;
   double top_force = 0.0, bottom_force = 0.0;  // normal forces on the platens, compression + [N]
   double radial_stress = 0.0;                  // the membrane's internal radial stress [Pa]
+  double carried_stress = 0.0;                 // its part the membrane carries [Pa]
   double mean_stress = 0.0;                    // tr(sum f (x) l) / (3 V) [Pa]
   double envelope_radius(double theta) const;  // sqrt(2 A_env / theta) [m]
 };

@@ -63,6 +63,7 @@ struct MacroRow {
   // 0 with periodic boundaries), mean over the interval [N]. In equilibrium
   // top_force - bottom_force + side_force_z = 0: the membrane's forces are horizontal.
   double side_force_z = 0;
+  double carried_stress = 0;  // Membrane::carried_stress: radial_stress less the walls' friction
 };
 
 class Triaxial : public StepHook {
