@@ -68,7 +68,7 @@ envelope = "{envelope}"
 
 [triaxial.consolidation]
 platens = "{platens}"
-tolerance = 0.01{ramp}
+tolerance = 0.01{gain}{ramp}
 
 [triaxial.shear]
 platens = "{platens}"
@@ -87,6 +87,11 @@ dump_interval = {dump_interval}
 # quadrant 0.016 denser in void ratio; docs/validation.md, "Stop 20", the unloading ramp).
 GENERATION_PRESSURE = "3.0e6"
 RAMP = f"\nramp_from = {GENERATION_PRESSURE}  # the specimens' generation pressure\nramp_steps = 60000"
+# The servo moves the platen by gain x (force error) / (the platen's contact stiffness) per
+# step; the specimen's own stiffness is smaller the taller it is, so the 10,000-sphere
+# quadrant (H 276 mm) settled 4 times slower at the default 0.05: still 1.2% above sigma3 at
+# the 200,000-step limit, at rest after 75,000 steps with 0.2 (docs/validation.md, stop 21).
+SERVO_GAIN_NOTE = "the taller specimen: see make_scenes.py"
 PERIODIC = "\n[periodic]\nsectors = 4\n"
 WALLS = '\n[radial_walls]\nsectors = 4\nmaterial = "radial-wall"\n'
 WALL_MATERIAL = '\n[[material]]\nname = "radial-wall"\nrigid = true\n'
@@ -95,7 +100,7 @@ WALL_PAIR = '\n[[contact.pair]]\nmaterials = ["steel", "radial-wall"]\nfriction 
 
 def scene(name, title, figure, specimen="mono-quadrant", fbb=0.096, fbd=0.228, walls=None,
           boundary=PERIODIC, platens="top", dump_interval=100000, macro_interval=5000,
-          pressure="8.0e4", envelope="patch"):
+          pressure="8.0e4", envelope="patch", servo_gain=None):
     return name, TEMPLATE.format(
         name=name, title=title, figure=figure, specimen=specimen, fbb=fbb, fbd=fbd,
         walls_note="" if walls is None else f", sphere-radial-wall friction {walls}",
@@ -106,7 +111,8 @@ def scene(name, title, figure, specimen="mono-quadrant", fbb=0.096, fbd=0.228, w
         platens_text="both platens" if platens == "both" else "the top platen",
         dump_interval=dump_interval, macro_interval=macro_interval,
         pressure=pressure, pressure_kpa=f"{float(pressure) / 1e3:g}", envelope=envelope,
-        ramp="" if float(pressure) == float(GENERATION_PRESSURE) else RAMP)
+        ramp="" if float(pressure) == float(GENERATION_PRESSURE) else RAMP,
+        gain="" if servo_gain is None else f"\ngain = {servo_gain}  # {SERVO_GAIN_NOTE}")
 
 
 SCENES = [
@@ -138,7 +144,7 @@ SCENES = [
           "Table 1, confining pressure", pressure="3.0e6", macro_interval=1000),
     scene("mono-periodic-10k", "10,000-sphere monodisperse quadrant, periodic boundaries",
           "the 10,000-sphere check of the circumferential boundaries",
-          specimen="mono-quadrant-10k"),
+          specimen="mono-quadrant-10k", servo_gain=0.2),
     scene("mono-cylinder", "Full monodisperse cylinder (no periodic boundaries needed)",
           "the full-cylinder equivalent of the quadrant", specimen="mono-cylinder",
           boundary=""),
