@@ -130,7 +130,7 @@ void Membrane::remap_after_rebuild(const Simulation& sim) {
   seen_rebuilds_ = sim.counters().rebuilds;
 }
 
-double Membrane::horizontal_stress(const Simulation& sim, bool carried) const {
+double Membrane::horizontal_stress(const Simulation& sim, const Mat3& sum) const {
   const double h = sim.walls[p_.top_wall].point.z() - sim.walls[p_.bottom_wall].point.z();
   const double volume = 0.5 * wedge_angle(p_.sectors) * radius_ * radius_ * h;
   if (!(volume > 0.0)) return 0.0;
@@ -141,17 +141,15 @@ double Membrane::horizontal_stress(const Simulation& sim, bool carried) const {
   // unloaded specimen (+1.2 to +6.6% on radial_stress at rest, docs/validation.md, stop 20).
   // Sphere–wall contacts count too: rigid radial walls carry part of the horizontal stress
   // (platen contacts add nothing to xx and yy of wall_virial).
-  Mat3 v = sim.contact_virial() + sim.wall_virial();
-  if (carried) v += sim.wall_moment();
-  return 0.5 * (v(0, 0) + v(1, 1)) / volume;
+  return 0.5 * (sum(0, 0) + sum(1, 1)) / volume;
 }
 
 double Membrane::radial_stress(const Simulation& sim) const {
-  return horizontal_stress(sim, false);
+  return horizontal_stress(sim, sim.contact_virial() + sim.wall_virial());
 }
 
 double Membrane::carried_stress(const Simulation& sim) const {
-  return horizontal_stress(sim, true);
+  return horizontal_stress(sim, sim.contact_virial() + sim.wall_virial() + sim.wall_moment());
 }
 
 void Membrane::update(Simulation& sim, const std::string& trigger) {

@@ -34,10 +34,12 @@ SpecimenState measure_specimen(const Simulation& sim, const membrane::Membrane& 
   s.coordination = contacts_per_particle(sim);
   s.top_force = boundaries::ServoPlaten::normal_force(sim, top_wall);
   s.bottom_force = boundaries::ServoPlaten::normal_force(sim, bottom_wall);
-  s.radial_stress = m.radial_stress(sim);
-  s.carried_stress = m.carried_stress(sim);
-  s.mean_stress =
-      s.volume > 0.0 ? (sim.contact_virial() + sim.wall_virial()).trace() / (3.0 * s.volume) : 0.0;
+  // One pass over the pairs for the three stresses (Membrane::radial_stress and
+  // carried_stress would each make their own).
+  const Mat3 v = sim.contact_virial() + sim.wall_virial();
+  s.radial_stress = m.horizontal_stress(sim, v);
+  s.carried_stress = m.horizontal_stress(sim, v + sim.wall_moment());
+  s.mean_stress = s.volume > 0.0 ? v.trace() / (3.0 * s.volume) : 0.0;
   return s;
 }
 

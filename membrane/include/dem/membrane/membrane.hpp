@@ -100,6 +100,10 @@ class Membrane : public ForceContributor {
   /// trigger and the triaxial consolidation compare it with the pressure: the membrane cannot
   /// correct the friction's share, only its own.
   double carried_stress(const Simulation& sim) const;
+  /// The mean horizontal normal stress (sigma_xx + sigma_yy)/2 of a Love–Weber sum over the
+  /// volume radial_stress uses: radial_stress is this of contact_virial + wall_virial,
+  /// carried_stress of that plus wall_moment (for a caller that has the sums already).
+  double horizontal_stress(const Simulation& sim, const Mat3& sum) const;
 
   const MembraneParams& params() const { return p_; }
   /// Changes the pressure (the triaxial consolidation's ramp); the cells stay as they are.
@@ -130,8 +134,6 @@ class Membrane : public ForceContributor {
 
  private:
   void remap_after_rebuild(const Simulation& sim);
-  /// radial_stress, or (carried) carried_stress.
-  double horizontal_stress(const Simulation& sim, bool carried) const;
   /// Has some sphere moved more than displacement_limit since the last update?
   bool displaced_beyond_limit(const Simulation& sim);
   template <class A>
