@@ -396,7 +396,25 @@ void Simulation::gather_forces() {
     mark_phase(Phase::Periodic);
   }
   const WallContactList& wc = wall_contacts_;
+  constexpr std::ptrdiff_t kAhead = 32;
   for (std::ptrdiff_t q = own_a; q < own_b; ++q) {
+    // Large scenes: the j-side pairs of the sphere kAhead places on are prefetched (six
+    // lines each, non-temporal: with the default hint the next step's pair loop lost what
+    // the gather gained). Its pairs lie in the blocks of the spheres around it, a window of
+    // pair arrays past the caches, and each line's first read was a miss the hardware does
+    // not foresee (the indices come from j_at): 72-80 -> 52-57 ns of gather per sphere-step
+    // at 256k (docs/performance.md, 18 December 2026). A hint only: the same bits.
+    if (prefetch_far_ && q + kAhead < own_b) {
+      const std::ptrdiff_t qa = q + kAhead;
+      for (std::int32_t m = pl.j_begin[qa]; m < pl.j_begin[qa + 1]; ++m) {
+        const std::int32_t k = j_at[m];
+        for (const double* v : {pl.fx.data(), pl.fy.data(), pl.fz.data()})
+          __builtin_prefetch(v + k, 0, 0);
+        if (torques)
+          for (const double* v : {pl.tjx.data(), pl.tjy.data(), pl.tjz.data()})
+            __builtin_prefetch(v + k, 0, 0);
+      }
+    }
     // The i side's sums, which the pair loop left in the sphere's force and torque.
     double f[3] = {p_.fx[q], p_.fy[q], p_.fz[q]}, t[3] = {p_.tx[q], p_.ty[q], p_.tz[q]};
     j_side(q, f, t);

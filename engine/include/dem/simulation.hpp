@@ -77,9 +77,10 @@ struct SimulationParams {
   // material (the same results; false forces the per-contact table reads, for tests).
   bool one_material_kernel = true;
   // From this many spheres (with ghosts) on, the pair loop prefetches the kinematics of the j
-  // that are far from i along the space-filling curve, a block ahead: measured faster at
-  // 64k and 256k spheres, slower at 4k and 16k, where the arrays are in the caches
-  // (docs/performance.md). A hint only: the results are the same.
+  // that are far from i along the space-filling curve, a block ahead, and the gather the
+  // j-side pairs of the sphere 32 places on: measured faster at 64k and 256k spheres,
+  // slower at 4k and 16k, where the arrays are in the caches (docs/performance.md). A hint
+  // only: the results are the same.
   std::size_t prefetch_from_spheres = 32768;
 };
 
@@ -153,7 +154,8 @@ class Simulation {
   /// The one material of every sphere (the contact loops then read their coefficients as
   /// constants), or -1 when they differ.
   std::int32_t sphere_material() const { return sphere_material_; }
-  /// Whether the pair loop prefetches its far j (SimulationParams::prefetch_from_spheres).
+  /// Whether the pair loop prefetches its far j and the gather its j-side pairs
+  /// (SimulationParams::prefetch_from_spheres).
   bool prefetches_far() const { return prefetch_far_; }
   /// Overrides the kernel chosen from the scene (for tests and benchmarks).
   void force_features(const KernelFeatures& f);
@@ -263,7 +265,7 @@ class Simulation {
   CoefTable coef_table_;               // the same as a struct of arrays, for the pair loop
   UniformSpheres uniform_;             // one radius and mass: the pair loop's constants
   std::int32_t sphere_material_ = -1;  // every sphere's one material, or -1: the loops' rows
-  bool prefetch_far_ = false;          // the pair loop prefetches its far j (large scenes)
+  bool prefetch_far_ = false;          // the prefetches of large scenes (pair loop, gather)
   void choose_pair_loop();  // uniform_, sphere_material_, prefetch_far_: each rebuild, restart
   // The ghosts of real p, listed by owner: indices n_real + [ghost_begin_[p], ghost_begin_[p+1]).
   std::vector<std::int32_t> ghost_begin_;
