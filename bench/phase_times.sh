@@ -4,7 +4,7 @@
 # per sphere-step; for alternating A/B runs of two builds:
 #   for r in 1 2 3; do bench/phase_times.sh /tmp/dem_a 256000 1; bench/phase_times.sh /tmp/dem_b 256000 1; done
 set -eu
-BIN=$1 N=$2 T=${3:-1}
+BIN=$(realpath "$1") N=$2 T=${3:-1}
 WORK=${WORK:-/tmp/scaling-sizes}
 [ -f "$WORK/scene_$N.toml" ] || { echo "$WORK/scene_$N.toml: missing (run bench/scaling_sizes.sh with SIZES=$N)" >&2; exit 2; }
 OUT=$(mktemp -d)
