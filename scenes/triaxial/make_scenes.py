@@ -91,7 +91,9 @@ RAMP = f"\nramp_from = {GENERATION_PRESSURE}  # the specimens' generation pressu
 # step; the specimen's own stiffness is smaller the taller it is, so the 10,000-sphere
 # quadrant (H 276 mm) settled 4 times slower at the default 0.05: still 1.2% above sigma3 at
 # the 200,000-step limit, at rest after 75,000 steps with 0.2 (docs/validation.md, stop 21).
-SERVO_GAIN_NOTE = "the taller specimen: see make_scenes.py"
+# The polydisperse quadrant of the band rule kept its platens 1-3% off sigma3 to the limit
+# at 0.05, and came to rest after 88,500 steps with 0.2 (docs/validation.md, stop 22).
+SERVO_GAIN_NOTE = "a slow servo at the default 0.05: see make_scenes.py"
 PERIODIC = "\n[periodic]\nsectors = 4\n"
 WALLS = '\n[radial_walls]\nsectors = 4\nmaterial = "radial-wall"\n'
 WALL_MATERIAL = '\n[[material]]\nname = "radial-wall"\nrigid = true\n'
@@ -159,7 +161,7 @@ SCENES = [
           "zone rule", specimen="mono-cylinder-band", boundary="", envelope="band"),
     scene("poly-periodic-band", "Polydisperse quadrant, periodic, the membrane zone per height "
           "band (the earlier rule)", "Fig. 4b, membrane zone rule", specimen="poly-quadrant-band",
-          envelope="band"),
+          envelope="band", servo_gain=0.2),
 ] + [
     scene(f"walls-fbd{f}-band", f"Monodisperse quadrant between rigid radial walls, wall "
           f"friction {f}, both platens moving, the membrane zone per height band (the earlier "
