@@ -163,6 +163,15 @@ SCENES = [
           "band (the earlier rule)", "Fig. 4b, membrane zone rule", specimen="poly-quadrant-band",
           envelope="band", servo_gain=0.2),
 ] + [
+    # Fig. 7's walls from a specimen made by the periodic quadrant's protocol (expanded at its
+    # friction, 0.07049, not frictionless; e0 0.655 between the walls): the boundaries
+    # compared without the protocols differing as well (docs/validation.md, stop 22).
+    scene(f"walls-fbd{f}-friction", f"Monodisperse quadrant between rigid radial walls, wall "
+          f"friction {f}, both platens moving, the specimen expanded at the periodic quadrant's "
+          "friction (a sensitivity run)", "Fig. 7, generation protocol",
+          specimen="mono-quadrant-walls-friction", walls=f, platens="both")
+    for f in (0, 0.096, 0.228)
+] + [
     scene(f"walls-fbd{f}-band", f"Monodisperse quadrant between rigid radial walls, wall "
           f"friction {f}, both platens moving, the membrane zone per height band (the earlier "
           "rule)", "Fig. 7, membrane zone rule", specimen="mono-quadrant-walls-band", walls=f,

@@ -187,7 +187,8 @@ def main():
               "mono-periodic-band", "poly-periodic-band"]
     # Written by make_scenes.py but not run by default (run_triaxial.sh): listed when run.
     optional = ["mono-cylinder-band", "walls-fbd0-band", "walls-fbd0.096-band",
-                "walls-fbd0.228-band"]
+                "walls-fbd0.228-band", "walls-fbd0-friction", "walls-fbd0.096-friction",
+                "walls-fbd0.228-friction"]
     for name in ["mono-periodic", "poly-periodic"] + others + optional:
         s = load(a.runs, name)
         if not s and name in optional:
