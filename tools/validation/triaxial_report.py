@@ -68,6 +68,11 @@ def curve(ax, s, key, label, **kw):
     ax.plot(100 * m["axial_strain"], m[key], label=label, lw=1.1, **kw)
 
 
+# Fig. 7's peaks in the paper (area corrected), drawn on both Fig. 7 plots.
+FIG7_PAPER = [(15.2, "paper 15.2° (fbd 0)"), (17.4, "17.4° periodic"), (18.1, "18.1° (0.096)"),
+              (20.0, "20.0° (0.228)")]
+
+
 def figure_sweep(runs, names, labels, key, title, out, paper_lines=()):
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     for n, lab in zip(names, labels):
@@ -242,8 +247,19 @@ def main():
                   "rigid walls, fbd 0.228"], "stress_ratio_area_corrected",
                  "Fig. 7: circumferential boundaries (area corrected)",
                  fig("triaxial_fig7_walls.png"),
-                 paper_lines=[(15.2, "paper 15.2° (fbd 0)"), (17.4, "17.4° periodic"),
-                              (18.1, "18.1° (0.096)"), (20.0, "20.0° (0.228)")])
+                 paper_lines=FIG7_PAPER)
+    # The walls from the specimen expanded at the periodic quadrant's friction (optional runs).
+    friction_walls = ["walls-fbd0-friction", "walls-fbd0.096-friction", "walls-fbd0.228-friction"]
+    figures = ["triaxial_fig5a_fbb.png", "triaxial_fig5b_fbd.png", "triaxial_fig7_walls.png"]
+    if any(load(a.runs, n) for n in friction_walls):
+        figure_sweep(a.runs, [friction_walls[0], friction_walls[1], "mono-periodic",
+                              friction_walls[2]],
+                     ["rigid walls, fbd 0", "rigid walls, fbd 0.096", "periodic",
+                      "rigid walls, fbd 0.228"], "stress_ratio_area_corrected",
+                     "Fig. 7, the walls' specimen expanded at the periodic one's friction",
+                     fig("triaxial_fig7_walls_friction.png"),
+                     paper_lines=FIG7_PAPER)
+        figures.append("triaxial_fig7_walls_friction.png")
     figure_shapes(a.runs, ["fbd-0", "fbd-0.05", "fbd-0.1", "mono-periodic", "fbd-0.3"],
                   ["fbd 0", "fbd 0.05", "fbd 0.1", "fbd 0.228", "fbd 0.3"],
                   "Fig. 6: deformed shape against fbd", fig("triaxial_fig6_shapes.png"))
@@ -251,8 +267,7 @@ def main():
                   ["rigid walls, fbd 0", "rigid walls, fbd 0.096", "rigid walls, fbd 0.228",
                    "periodic"], "Fig. 8: deformed shape, rigid walls",
                   fig("triaxial_fig8_shapes.png"))
-    for f in ("triaxial_fig5a_fbb.png", "triaxial_fig5b_fbd.png", "triaxial_fig7_walls.png",
-              "triaxial_fig6_shapes.png", "triaxial_fig8_shapes.png"):
+    for f in figures + ["triaxial_fig6_shapes.png", "triaxial_fig8_shapes.png"]:
         L.append(f"![{f}]({rel(fig(f))})")
     L += ["", END]
     text = open(a.doc).read() if os.path.exists(a.doc) else ""
