@@ -79,9 +79,12 @@ def figure_sweep(runs, names, labels, key, title, out, paper_lines=()):
         s = load(runs, n)
         if s:
             curve(ax, s, key, lab)
-    for d, lab in paper_lines:
+    # Labels alternate between the left and the right end, so that close lines stay legible.
+    x_right = 0.78 * ax.get_xlim()[1]
+    for k, (d, lab) in enumerate(sorted(paper_lines)):
         ax.axhline(math.sin(math.radians(d)), ls=":", lw=0.8, color="grey")
-        ax.text(0.3, math.sin(math.radians(d)) + 0.003, lab, fontsize=7, color="grey")
+        ax.text(0.3 if k % 2 == 0 else x_right, math.sin(math.radians(d)) + 0.003, lab,
+                fontsize=7, color="grey")
     ax.set_xlabel("axial strain (%)")
     ax.set_ylabel(r"$(\sigma_1-\sigma_3)/(\sigma_1+\sigma_3)$" +
                   (" (area corrected)" if "area" in key else ""))
