@@ -68,6 +68,8 @@ def curve(ax, s, key, label, **kw):
     ax.plot(100 * m["axial_strain"], m[key], label=label, lw=1.1, **kw)
 
 
+# Fig. 7's walls from the specimen expanded at the periodic quadrant's friction (optional runs).
+FRICTION_WALLS = ["walls-fbd0-friction", "walls-fbd0.096-friction", "walls-fbd0.228-friction"]
 # Fig. 7's peaks in the paper (area corrected), drawn on both Fig. 7 plots.
 FIG7_PAPER = [(15.2, "paper 15.2° (fbd 0)"), (17.4, "17.4° periodic"), (18.1, "18.1° (0.096)"),
               (20.0, "20.0° (0.228)")]
@@ -195,8 +197,7 @@ def main():
               "mono-periodic-band", "poly-periodic-band"]
     # Written by make_scenes.py but not run by default (run_triaxial.sh): listed when run.
     optional = ["mono-cylinder-band", "walls-fbd0-band", "walls-fbd0.096-band",
-                "walls-fbd0.228-band", "walls-fbd0-friction", "walls-fbd0.096-friction",
-                "walls-fbd0.228-friction"]
+                "walls-fbd0.228-band"] + FRICTION_WALLS
     for name in ["mono-periodic", "poly-periodic"] + others + optional:
         s = load(a.runs, name)
         if not s and name in optional:
@@ -251,12 +252,10 @@ def main():
                  "Fig. 7: circumferential boundaries (area corrected)",
                  fig("triaxial_fig7_walls.png"),
                  paper_lines=FIG7_PAPER)
-    # The walls from the specimen expanded at the periodic quadrant's friction (optional runs).
-    friction_walls = ["walls-fbd0-friction", "walls-fbd0.096-friction", "walls-fbd0.228-friction"]
     figures = ["triaxial_fig5a_fbb.png", "triaxial_fig5b_fbd.png", "triaxial_fig7_walls.png"]
-    if any(load(a.runs, n) for n in friction_walls):
-        figure_sweep(a.runs, [friction_walls[0], friction_walls[1], "mono-periodic",
-                              friction_walls[2]],
+    if any(load(a.runs, n) for n in FRICTION_WALLS):
+        figure_sweep(a.runs, [FRICTION_WALLS[0], FRICTION_WALLS[1], "mono-periodic",
+                              FRICTION_WALLS[2]],
                      ["rigid walls, fbd 0", "rigid walls, fbd 0.096", "periodic",
                       "rigid walls, fbd 0.228"], "stress_ratio_area_corrected",
                      "Fig. 7, the walls' specimen expanded at the periodic one's friction",

@@ -77,10 +77,10 @@ struct SimulationParams {
   // material (the same results; false forces the per-contact table reads, for tests).
   bool one_material_kernel = true;
   // From this many spheres (with ghosts) on, the pair loop prefetches the kinematics of the j
-  // that are far from i along the space-filling curve, a block ahead, and the gather the
-  // j-side pairs of the sphere 32 places on: measured faster at 64k and 256k spheres,
-  // slower at 4k and 16k, where the arrays are in the caches (docs/performance.md). A hint
-  // only: the results are the same.
+  // that are far from i along the space-filling curve, a block ahead (measured faster at 64k
+  // and 256k spheres, slower at 4k and 16k, where the arrays are in the caches), and the
+  // gather the j-side pairs of the sphere 32 places on (faster at 64k and 256k, slower at
+  // 4k; docs/performance.md). A hint only: the results are the same.
   std::size_t prefetch_from_spheres = 32768;
 };
 
