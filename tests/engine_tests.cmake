@@ -12,7 +12,7 @@ add_test(NAME cli_restart COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_restart.s
 dem_add_test(test_wedge SOURCES test_wedge.cpp LIBS dem_boundaries)
 dem_add_test(test_membrane SOURCES test_membrane.cpp LIBS dem_membrane dem_boundaries)
 dem_add_test(test_stability SOURCES test_stability.cpp LIBS dem_engine)
-dem_add_test(test_kernel_variants SOURCES test_kernel_variants.cpp LIBS dem_engine)
+dem_add_test(test_kernel_variants SOURCES test_kernel_variants.cpp LIBS dem_boundaries)
 # Long runs (10^5 to 10^6 steps): label "long", skipped by the sanitizer build (tools/test.sh).
 add_executable(test_long_run test_long_run.cpp)
 target_link_libraries(test_long_run PRIVATE dem_engine GTest::gtest_main dem_options)

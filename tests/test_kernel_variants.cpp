@@ -1,9 +1,13 @@
 // Every kernel instance chosen for a scene gives the same results as the general kernel
 // (friction, rotation, damping all on) on the scenes it serves: bit for bit.
 #include <gtest/gtest.h>
+#include <omp.h>
 
 #include <cstring>
+#include <memory>
+#include <stdexcept>
 
+#include "dem/boundaries/periodic_wedge.hpp"
 #include "dem/simulation.hpp"
 #include "test_support.hpp"
 
@@ -165,4 +169,63 @@ TEST(KernelVariants, OneMaterialKernelMatchesTheTableReads) {
   // One sphere of another material: the table reads.
   run_one_material(true, true, &used);
   EXPECT_EQ(used, -1);
+}
+
+namespace {
+
+// The same run with the force pass in tiles of `tile` spheres, at `threads` threads.
+template <class Setup>
+std::vector<double> run_tiled(Setup setup, std::ptrdiff_t tile, int threads, int steps) {
+  omp_set_num_threads(threads);
+  Simulation s;
+  setup(s);
+  s.params.gather_tile_spheres = tile;
+  s.params.min_particles_per_thread = 1;
+  s.initialise();
+  s.run(steps);
+  omp_set_num_threads(omp_get_num_procs());
+  return state_and_wall_bits(s);
+}
+
+template <class Setup>
+void expect_tiles_change_nothing(Setup setup, std::ptrdiff_t small, int steps) {
+  const auto whole = run_tiled(setup, std::ptrdiff_t(1) << 40, 1, steps);
+  for (int threads : {1, 2, 3})
+    for (std::ptrdiff_t tile : {small, 3 * small + 1}) {
+      const auto tiled = run_tiled(setup, tile, threads, steps);
+      ASSERT_EQ(tiled.size(), whole.size());
+      EXPECT_EQ(std::memcmp(tiled.data(), whole.data(), whole.size() * sizeof(double)), 0)
+          << "tile " << tile << ", " << threads << " threads";
+    }
+}
+
+}  // namespace
+
+// The tiled force pass (pair loop and gather interleaved, SimulationParams::
+// gather_tile_spheres) gives the bits of one pair loop followed by one gather, for any tile
+// and thread count: in a box of walls, and in a periodic wedge (ghosts, a sphere on the axis).
+TEST(KernelVariants, TiledForcePassChangesNoResult) {
+  expect_tiles_change_nothing([](Simulation& s) { boxed_cloud(s, 0.3, 0.5, 12, 0.002, 0.003, 4); },
+                              64, 300);
+  expect_tiles_change_nothing(
+      [](Simulation& s) {
+        const auto m = dem::test::add_material(s, "soft", 5e7, 0.3, 2500);
+        s.materials.set_default(0.3, 0.8);
+        s.params.dt = 2e-6;
+        s.params.skin = 3e-4;
+        for (const auto& sp : dem::test::wedge_spheres(4, 150, 3, true, 20.0))
+          s.add_particle(s.particles().n_real, sp.x, sp.r, m, sp.v, sp.w);
+        auto wedge = std::make_unique<boundaries::PeriodicWedge>(4);
+        wedge->mark_axis_spheres(s.particles(), 1e-12);
+        s.set_ghost_source(std::move(wedge));
+        s.walls = {dem::test::floor_wall(m, 0.0)};
+      },
+      8, 400);
+}
+
+TEST(KernelVariants, TileOfNoSpheresIsRefused) {
+  Simulation s;
+  boxed_cloud(s, 0.3, 0.5, 4, 0.002, 0.003, 4);
+  s.params.gather_tile_spheres = 0;
+  EXPECT_THROW(s.initialise(), std::invalid_argument);
 }

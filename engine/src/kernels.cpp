@@ -54,7 +54,8 @@ constexpr std::ptrdiff_t kPairBlock = 512;
 // bits as reading them per pair), and the loop reads no radius or mass.
 template <bool F, bool R, bool D, bool Multi, bool Uniform>
 void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, std::int32_t one,
-               const UniformSpheres& u, bool prefetch_far) {
+               const UniformSpheres& u, bool prefetch_far, std::ptrdiff_t own_a,
+               std::ptrdiff_t own_b) {
   const SphereArrays a(p);
   const double u_r = u.radius, u_sum = u_r + u_r, u_r_star = u_r * u_r / (u_r + u_r);
   const double u_ims = u.inv_mass + u.inv_mass, u_m_star = u_ims > 0.0 ? 1.0 / u_ims : 0.0;
@@ -80,11 +81,8 @@ void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, st
   const std::size_t row = Multi ? 0 : std::size_t(one) * (nmat + 1);  // one x one
   const double kn0 = t.kn[row], kt0 = t.kt[row], cn0 = t.cn[row], ct0 = t.ct[row], mu0 = t.mu[row];
 
-  // Each thread takes the pairs of its share of the spheres (partition.hpp): the kinematics
-  // it reads were written by its own core.
-  // (The vector loop names only plain variables: clang cannot name a structured binding in
-  // an OpenMP loop.)
-  const auto [own_a, own_b] = static_share(std::ptrdiff_t(p.n_real));
+  // The i rows of the spheres [own_a, own_b), a part of the calling thread's share
+  // (partition.hpp): the kinematics it reads were written by its own core.
   const std::int32_t* __restrict ib = pl.i_begin.data();
   const std::ptrdiff_t k_begin = ib[own_a], k_end = ib[own_b];
   // The i-side sums in progress: sphere q, whose block [ib[q], ib[q + 1]) is summed up to k.
@@ -188,10 +186,10 @@ void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, st
 }
 
 template <bool F, bool R, bool D>
-void pair_kernel_impl(Simulation& s) {
+void pair_kernel_impl(Simulation& s, std::ptrdiff_t a, std::ptrdiff_t b) {
   auto run = [&]<bool Multi, bool Uniform>() {
     pair_loop<F, R, D, Multi, Uniform>(s.p_, s.pairs_, s.params.dt, s.coef_table_,
-                                       s.sphere_material_, s.uniform_, s.prefetch_far_);
+                                       s.sphere_material_, s.uniform_, s.prefetch_far_, a, b);
   };
   const bool multi = s.sphere_material_ < 0, uniform = s.uniform_.on;
   if (multi)
@@ -296,7 +294,9 @@ void wall_kernel_impl(Simulation& s) {
 namespace {
 template <bool F, bool R, bool D>
 struct KernelTable {
-  static void pairs(Simulation& s) { pair_kernel_impl<F, R, D>(s); }
+  static void pairs(Simulation& s, std::ptrdiff_t a, std::ptrdiff_t b) {
+    pair_kernel_impl<F, R, D>(s, a, b);
+  }
   static void wall(Simulation& s) { wall_kernel_impl<F, R, D>(s); }
 };
 }  // namespace
@@ -324,7 +324,22 @@ void Simulation::choose_kernel() {
 }
 
 void Simulation::pair_forces() {
-  pair_kernel_(*this);
+  const auto [a, b] = static_share(std::ptrdiff_t(p_.n_real));
+  pair_kernel_(*this, a, b);
+}
+
+void Simulation::pair_and_gather_tiles() {
+  const auto [a, b] = static_share(std::ptrdiff_t(p_.n_real));
+  const int t = omp_get_thread_num();
+  std::int32_t s = sched_first_[t];
+  for (std::ptrdiff_t q0 = a; q0 < b; q0 += sched_tile_, ++s) {
+    pair_kernel_(*this, q0, std::min(q0 + sched_tile_, b));
+    mark_phase(Phase::Contact);
+    gather_slot(s, false);
+    mark_phase(Phase::Gather);
+  }
+  export_forces();
+  mark_phase(Phase::Contact);
 }
 
 void Simulation::wall_forces() {
@@ -357,6 +372,18 @@ void Simulation::wall_totals() {
 }
 
 void Simulation::gather_forces() {
+  const auto [a, b] = static_share(static_cast<std::ptrdiff_t>(p_.n_real));
+  gather_spheres([a](std::ptrdiff_t m) { return a + m; }, b - a, prefetch_far_);
+}
+
+void Simulation::gather_slot(std::int32_t s, bool prefetch) {
+  const std::int32_t* list = sched_q_.data() + sched_begin_[s];
+  gather_spheres([list](std::ptrdiff_t m) { return list[m]; },
+                 sched_begin_[s + 1] - sched_begin_[s], prefetch);
+}
+
+template <class At>
+void Simulation::gather_spheres(At at, std::ptrdiff_t n, bool prefetch) {
   const std::ptrdiff_t nr = static_cast<std::ptrdiff_t>(p_.n_real);
   const PairList& pl = pairs_;
   const bool torques = features_.friction && features_.rotation;
@@ -375,39 +402,41 @@ void Simulation::gather_forces() {
       }
     }
   };
-  // Each thread gathers its own share of the spheres, and first the ghosts of those spheres
-  // (listed by owner), so the sphere loop needs no barrier after the ghost loop.
-  const auto [own_a, own_b] = static_share(nr);
+  // First the ghosts of these spheres, so that their sums below can add them.
   const bool has_ghosts = p_.n_ghost > 0;
   if (has_ghosts) {
     const ImageGroup& g = ghosts_->images();
-    // Ghost totals, rotated back into the owner's frame: R(-k) f.
-    for (std::ptrdiff_t q = nr + ghost_begin_[own_a]; q < nr + ghost_begin_[own_b]; ++q) {
-      double f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
-      j_side(q, f, t);
-      const Mat3& rb = g.rotation[g.inverse(p_.ghost_image[q - nr])];
-      p_.fx[q] = rb(0, 0) * f[0] + rb(0, 1) * f[1] + rb(0, 2) * f[2];
-      p_.fy[q] = rb(1, 0) * f[0] + rb(1, 1) * f[1] + rb(1, 2) * f[2];
-      p_.fz[q] = rb(2, 0) * f[0] + rb(2, 1) * f[1] + rb(2, 2) * f[2];
-      p_.tx[q] = rb(0, 0) * t[0] + rb(0, 1) * t[1] + rb(0, 2) * t[2];
-      p_.ty[q] = rb(1, 0) * t[0] + rb(1, 1) * t[1] + rb(1, 2) * t[2];
-      p_.tz[q] = rb(2, 0) * t[0] + rb(2, 1) * t[1] + rb(2, 2) * t[2];
+    for (std::ptrdiff_t m = 0; m < n; ++m) {
+      const std::ptrdiff_t o = at(m);
+      // Ghost totals, rotated back into the owner's frame: R(-k) f.
+      for (std::ptrdiff_t q = nr + ghost_begin_[o]; q < nr + ghost_begin_[o + 1]; ++q) {
+        double f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
+        j_side(q, f, t);
+        const Mat3& rb = g.rotation[g.inverse(p_.ghost_image[q - nr])];
+        p_.fx[q] = rb(0, 0) * f[0] + rb(0, 1) * f[1] + rb(0, 2) * f[2];
+        p_.fy[q] = rb(1, 0) * f[0] + rb(1, 1) * f[1] + rb(1, 2) * f[2];
+        p_.fz[q] = rb(2, 0) * f[0] + rb(2, 1) * f[1] + rb(2, 2) * f[2];
+        p_.tx[q] = rb(0, 0) * t[0] + rb(0, 1) * t[1] + rb(0, 2) * t[2];
+        p_.ty[q] = rb(1, 0) * t[0] + rb(1, 1) * t[1] + rb(1, 2) * t[2];
+        p_.tz[q] = rb(2, 0) * t[0] + rb(2, 1) * t[1] + rb(2, 2) * t[2];
+      }
     }
     mark_phase(Phase::Periodic);
   }
   const WallContactList& wc = wall_contacts_;
   constexpr std::ptrdiff_t kAhead = 32;
-  for (std::ptrdiff_t q = own_a; q < own_b; ++q) {
+  for (std::ptrdiff_t m = 0; m < n; ++m) {
+    const std::ptrdiff_t q = at(m);
     // Large scenes: the j-side pairs of the sphere kAhead places on are prefetched (six
     // lines each, non-temporal: with the default hint the next step's pair loop lost what
     // the gather gained). Its pairs lie in the blocks of the spheres around it, a window of
     // pair arrays past the caches, and each line's first read was a miss the hardware does
     // not foresee (the indices come from j_at): 72-80 -> 52-57 ns of gather per sphere-step
     // at 256k (docs/performance.md, 18 December 2026). A hint only: the same bits.
-    if (prefetch_far_ && q + kAhead < own_b) {
-      const std::ptrdiff_t qa = q + kAhead;
-      for (std::int32_t m = pl.j_begin[qa]; m < pl.j_begin[qa + 1]; ++m) {
-        const std::int32_t k = j_at[m];
+    if (prefetch && m + kAhead < n) {
+      const std::ptrdiff_t qa = at(m + kAhead);
+      for (std::int32_t u = pl.j_begin[qa]; u < pl.j_begin[qa + 1]; ++u) {
+        const std::int32_t k = j_at[u];
         for (const double* v : {pl.fx.data(), pl.fy.data(), pl.fz.data()})
           __builtin_prefetch(v + k, 0, 0);
         if (torques)
@@ -428,8 +457,8 @@ void Simulation::gather_forces() {
         t[2] += p_.tz[gq];
       }
     }
-    for (std::int32_t m = wc.p_begin[q]; m < wc.p_begin[q + 1]; ++m) {
-      const std::int32_t c = wc.p_index[m];
+    for (std::int32_t u = wc.p_begin[q]; u < wc.p_begin[q + 1]; ++u) {
+      const std::int32_t c = wc.p_index[u];
       f[0] += wc.fx[c];
       f[1] += wc.fy[c];
       f[2] += wc.fz[c];

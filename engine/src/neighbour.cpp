@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <stdexcept>
+#include <string>
 
 #include "dem/simulation.hpp"
 #include "partition.hpp"
@@ -385,6 +387,7 @@ void Simulation::build_thread_halo() {
   halo_team_ = team;
   halo_begin_.assign(std::size_t(team) + 1, 0);
   export_begin_.assign(std::size_t(team) + 1, 0);
+  build_gather_schedule(team);
   if (team == 1) return;
   const std::ptrdiff_t nr = std::ptrdiff_t(p.n_real), nt = std::ptrdiff_t(p.total());
   // The thread that writes each sphere's kinematics and gathers its forces (a ghost's: its
@@ -437,6 +440,53 @@ void Simulation::build_thread_halo() {
   }
   export_begin_[team] = std::int32_t(exports.size());
   pairs_.set_export(exports);
+}
+
+void Simulation::build_gather_schedule(int team) {
+  if (params.gather_tile_spheres < 1)
+    throw std::invalid_argument("gather_tile_spheres must be at least 1, not " +
+                                std::to_string(params.gather_tile_spheres));
+  const std::ptrdiff_t nr = std::ptrdiff_t(p_.n_real), tile = params.gather_tile_spheres;
+  sched_tile_ = tile;
+  const std::int32_t* pi = pairs_.i.data();
+  const std::int32_t* jb = pairs_.j_begin.data();
+  const std::int32_t* ji = pairs_.j_index.data();
+  sched_q_.resize(std::size_t(nr));
+  sched_begin_.assign(1, 0);
+  sched_first_.assign(std::size_t(team) + 1, 0);
+  std::vector<std::int32_t> slot(static_cast<std::size_t>(nr));
+  for (int t = 0; t < team; ++t) {
+    const auto [a, b] = share_of(nr, t, team);
+    const std::int32_t tiles = std::int32_t((b - a + tile - 1) / tile);
+    const std::int32_t deferred = tiles;  // the slot after the tiles
+    // The slot of q: the tile in which the last of its pairs (i-side, j-side, its ghosts')
+    // is computed; deferred when another thread computes one.
+    for (std::ptrdiff_t q = a; q < b; ++q) {
+      std::ptrdiff_t last = q;
+      bool own = true;
+      auto scan = [&](std::ptrdiff_t r) {
+        for (std::int32_t m = jb[r]; m < jb[r + 1]; ++m) {
+          const std::ptrdiff_t i = pi[ji[m]];
+          own = own && i >= a && i < b;
+          last = std::max(last, i);
+        }
+      };
+      scan(q);
+      if (p_.n_ghost > 0)
+        for (std::ptrdiff_t g = ghost_begin_[q]; g < ghost_begin_[q + 1]; ++g) scan(nr + g);
+      slot[q] = own ? std::int32_t((last - a) / tile) : deferred;
+    }
+    // Counting sort by slot, q ascending within a slot.
+    const std::size_t base = sched_begin_.size() - 1;
+    sched_first_[t] = std::int32_t(base);
+    sched_begin_.resize(base + std::size_t(tiles) + 2, 0);
+    for (std::ptrdiff_t q = a; q < b; ++q) ++sched_begin_[base + slot[q] + 1];
+    sched_begin_[base] = std::int32_t(a);
+    for (std::int32_t s = 0; s <= tiles; ++s) sched_begin_[base + s + 1] += sched_begin_[base + s];
+    std::vector<std::int32_t> fill(sched_begin_.begin() + base, sched_begin_.end() - 1);
+    for (std::ptrdiff_t q = a; q < b; ++q) sched_q_[fill[slot[q]]++] = std::int32_t(q);
+  }
+  sched_first_[team] = std::int32_t(sched_begin_.size() - 1);
 }
 
 namespace {

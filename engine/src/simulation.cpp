@@ -199,21 +199,22 @@ void Simulation::sync() {
 }
 
 void Simulation::forces_in_region() {
-  // The pair and wall loops write per contact and read only kinematics: no barrier between
-  // them. The wall totals and the gather read every thread's contacts: one barrier before.
-  pair_forces();
-  export_forces();
-  mark_phase(Phase::Contact);
+  // The wall and pair loops write per contact and read only kinematics: no barrier between
+  // them. The walls come first, so that the tiles' gathers can add them. The wall totals and
+  // the gather of the spheres with another thread's pairs read every thread's contacts: one
+  // barrier before them.
   if (!walls.empty()) {
     wall_forces();
     mark_phase(Phase::Walls);
   }
+  pair_and_gather_tiles();
   sync();
   if (!walls.empty()) {
     wall_totals();  // one thread per wall, no barrier: only the step hooks read the totals
     mark_phase(Phase::Walls);
   }
-  gather_forces();  // marks the periodic force return and the gather; no barrier
+  // The deferred slot: marks the periodic force return and the gather; no barrier.
+  gather_slot(sched_first_[omp_get_thread_num() + 1] - 1, prefetch_far_);
   mark_phase(Phase::Gather);
 }
 

@@ -82,6 +82,12 @@ struct SimulationParams {
   // gather the j-side pairs of the sphere 32 places on (faster at 64k and 256k, slower at
   // 4k; docs/performance.md). A hint only: the results are the same.
   std::size_t prefetch_from_spheres = 32768;
+  // The force pass runs tile by tile of this many spheres per thread, each tile's pair loop
+  // followed by the gather of the spheres whose pairs are then all computed (their pair
+  // forces still in the caches). 2048 measured fastest of 128..8192 at 256k spheres and no
+  // slower at 4k (docs/performance.md, 18 December 2026, second session). The results are
+  // the same for any size (> 0).
+  std::ptrdiff_t gather_tile_spheres = 2048;
 };
 
 struct RunCounters {
@@ -227,8 +233,20 @@ class Simulation {
   /// The calling thread copies the forces of its crossing pairs to the pair lists' tail for
   /// the other thread's gather; no barrier (the gather comes after one).
   void export_forces();
-  void pair_forces();
-  void gather_forces();
+  void pair_forces();    // the calling thread's share
+  void gather_forces();  // the calling thread's share, ghosts first
+  /// The gather of n real spheres, q = at(0) .. at(n - 1): first their ghosts' totals, then
+  /// their sums. Each sphere's sum is in a fixed order (pair_list.hpp) whenever it runs.
+  template <class At>
+  void gather_spheres(At at, std::ptrdiff_t n, bool prefetch);
+  /// The gather of the spheres of slot s of the schedule (build_gather_schedule).
+  void gather_slot(std::int32_t s, bool prefetch);
+  /// The calling thread's pair loop and gather, tile by tile (build_gather_schedule); then
+  /// its force exports. Leaves the spheres of its last slot (deferred) to gather after a
+  /// barrier.
+  void pair_and_gather_tiles();
+  /// sched_q_, sched_begin_, sched_first_ for the current pairs and a team of `team`.
+  void build_gather_schedule(int team);
   void wall_forces();
   void wall_totals();
   // Inside a parallel region (orphaned worksharing loops):
@@ -275,10 +293,20 @@ class Simulation {
   int halo_team_ = 1;
   // The force-tail slots that thread t fills: [export_begin_[t], export_begin_[t+1]).
   std::vector<std::int32_t> export_begin_;
-  using PairKernel = void (*)(Simulation&);
+  // The tiled force pass (forces_in_region): each thread runs the pair loop over tiles of
+  // params.gather_tile_spheres of its spheres and, after each tile, gathers the spheres whose pairs
+  // are all computed by then (the i of their j-side pairs, and of their ghosts', lie in this
+  // thread's tiles so far), while those pairs are still in the caches. Its last slot holds the
+  // spheres with a pair computed by another thread, gathered after the barrier.
+  std::ptrdiff_t sched_tile_ = 1;          // the tile size the schedule was made for
+  std::vector<std::int32_t> sched_q_;      // real spheres in gather order, thread by thread
+  std::vector<std::int32_t> sched_begin_;  // slot s: sched_q_[sched_begin_[s], sched_begin_[s+1])
+  std::vector<std::int32_t> sched_first_;  // thread t: slots [sched_first_[t], sched_first_[t+1])
+  // The pair loop over the i rows of the spheres [a, b).
+  using PairKernel = void (*)(Simulation&, std::ptrdiff_t, std::ptrdiff_t);
   PairKernel pair_kernel_ = nullptr;
   template <bool F, bool R, bool D>
-  friend void pair_kernel_impl(Simulation&);
+  friend void pair_kernel_impl(Simulation&, std::ptrdiff_t, std::ptrdiff_t);
   template <bool F, bool R, bool D>
   friend void wall_kernel_impl(Simulation&);
   template <bool F, bool R, bool D>
