@@ -179,7 +179,8 @@ std::vector<double> run_tiled(Setup setup, std::ptrdiff_t tile, int threads, int
   omp_set_num_threads(threads);
   Simulation s;
   setup(s);
-  s.params.gather_tile_spheres = tile;
+  if (tile > 0) s.params.gather_tile_spheres = tile;
+  s.params.tile_from_spheres = tile > 0 ? 0 : std::size_t(1) << 40;  // tile 0: untiled
   s.params.min_particles_per_thread = 1;
   s.initialise();
   s.run(steps);
@@ -189,9 +190,9 @@ std::vector<double> run_tiled(Setup setup, std::ptrdiff_t tile, int threads, int
 
 template <class Setup>
 void expect_tiles_change_nothing(Setup setup, std::ptrdiff_t small, int steps) {
-  const auto whole = run_tiled(setup, std::ptrdiff_t(1) << 40, 1, steps);
+  const auto whole = run_tiled(setup, 0, 1, steps);  // the untiled pass, 1 thread
   for (int threads : {1, 2, 3})
-    for (std::ptrdiff_t tile : {small, 3 * small + 1}) {
+    for (std::ptrdiff_t tile : {small, 3 * small + 1, std::ptrdiff_t(1) << 40}) {
       const auto tiled = run_tiled(setup, tile, threads, steps);
       ASSERT_EQ(tiled.size(), whole.size());
       EXPECT_EQ(std::memcmp(tiled.data(), whole.data(), whole.size() * sizeof(double)), 0)
@@ -202,8 +203,9 @@ void expect_tiles_change_nothing(Setup setup, std::ptrdiff_t small, int steps) {
 }  // namespace
 
 // The tiled force pass (pair loop and gather interleaved, SimulationParams::
-// gather_tile_spheres) gives the bits of one pair loop followed by one gather, for any tile
-// and thread count: in a box of walls, and in a periodic wedge (ghosts, a sphere on the axis).
+// gather_tile_spheres) gives the bits of the untiled pass (the whole pair loop, then the whole
+// gather) at 1 thread, for any tile (one tile per thread included) and thread count: in a box
+// of walls, and in a periodic wedge (ghosts, a sphere on the axis).
 TEST(KernelVariants, TiledForcePassChangesNoResult) {
   expect_tiles_change_nothing([](Simulation& s) { boxed_cloud(s, 0.3, 0.5, 12, 0.002, 0.003, 4); },
                               64, 300);

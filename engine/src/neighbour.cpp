@@ -447,7 +447,9 @@ void Simulation::build_gather_schedule(int team) {
     throw std::invalid_argument("gather_tile_spheres must be at least 1, not " +
                                 std::to_string(params.gather_tile_spheres));
   const std::ptrdiff_t nr = std::ptrdiff_t(p_.n_real), tile = params.gather_tile_spheres;
+  tiled_ = p_.total() >= params.tile_from_spheres;
   sched_tile_ = tile;
+  if (!tiled_) return;
   const std::int32_t* pi = pairs_.i.data();
   const std::int32_t* jb = pairs_.j_begin.data();
   const std::int32_t* ji = pairs_.j_index.data();

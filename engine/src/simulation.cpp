@@ -199,10 +199,27 @@ void Simulation::sync() {
 }
 
 void Simulation::forces_in_region() {
-  // The wall and pair loops write per contact and read only kinematics: no barrier between
-  // them. The walls come first, so that the tiles' gathers can add them. The wall totals and
-  // the gather of the spheres with another thread's pairs read every thread's contacts: one
-  // barrier before them.
+  // The pair and wall loops write per contact and read only kinematics: no barrier between
+  // them. The wall totals and the gather read every thread's contacts: one barrier before.
+  if (!tiled_) {
+    pair_forces();
+    export_forces();
+    mark_phase(Phase::Contact);
+    if (!walls.empty()) {
+      wall_forces();
+      mark_phase(Phase::Walls);
+    }
+    sync();
+    if (!walls.empty()) {
+      wall_totals();  // one thread per wall, no barrier: only the step hooks read the totals
+      mark_phase(Phase::Walls);
+    }
+    gather_forces();  // marks the periodic force return and the gather; no barrier
+    mark_phase(Phase::Gather);
+    return;
+  }
+  // Tiled: the walls come first, so that the tiles' gathers can add them; after the
+  // barrier, the gather of the spheres with another thread's pairs.
   if (!walls.empty()) {
     wall_forces();
     mark_phase(Phase::Walls);

@@ -82,11 +82,14 @@ struct SimulationParams {
   // gather the j-side pairs of the sphere 32 places on (faster at 64k and 256k, slower at
   // 4k; docs/performance.md). A hint only: the results are the same.
   std::size_t prefetch_from_spheres = 32768;
-  // The force pass runs tile by tile of this many spheres per thread, each tile's pair loop
-  // followed by the gather of the spheres whose pairs are then all computed (their pair
-  // forces still in the caches). 2048 measured fastest of 128..8192 at 256k spheres and no
-  // slower at 4k (docs/performance.md, 18 December 2026, second session). The results are
-  // the same for any size (> 0).
+  // From tile_from_spheres spheres (with ghosts) on, the force pass runs tile by tile of
+  // gather_tile_spheres spheres per thread, each tile's pair loop followed by the gather of
+  // the spheres whose pairs are then all computed (their pair forces still in the caches);
+  // below, the whole pair loop and then the whole gather. 2048 measured fastest of 128..8192 at
+  // 256k spheres; at 16k, where the pair forces stay in the L3 anyway, tiles were 3% slower
+  // (docs/performance.md, 18 December 2026, second session). The results are the same for any tile
+  // (> 0).
+  std::size_t tile_from_spheres = 32768;
   std::ptrdiff_t gather_tile_spheres = 2048;
 };
 
@@ -298,7 +301,8 @@ class Simulation {
   // are all computed by then (the i of their j-side pairs, and of their ghosts', lie in this
   // thread's tiles so far), while those pairs are still in the caches. Its last slot holds the
   // spheres with a pair computed by another thread, gathered after the barrier.
-  std::ptrdiff_t sched_tile_ = 1;          // the tile size the schedule was made for
+  std::ptrdiff_t sched_tile_ = 1;  // the tile size the schedule was made for
+  bool tiled_ = false;             // the force pass in tiles (SimulationParams::tile_from_spheres)
   std::vector<std::int32_t> sched_q_;      // real spheres in gather order, thread by thread
   std::vector<std::int32_t> sched_begin_;  // slot s: sched_q_[sched_begin_[s], sched_begin_[s+1])
   std::vector<std::int32_t> sched_first_;  // thread t: slots [sched_first_[t], sched_first_[t+1])
