@@ -372,8 +372,10 @@ void Simulation::wall_totals() {
 }
 
 void Simulation::gather_forces() {
-  const auto [a, b] = static_share(static_cast<std::ptrdiff_t>(p_.n_real));
-  gather_spheres([a](std::ptrdiff_t m) { return a + m; }, b - a, prefetch_far_);
+  // (Plain variables: clang before 16 cannot capture a structured binding.)
+  const auto share = static_share(static_cast<std::ptrdiff_t>(p_.n_real));
+  const std::ptrdiff_t a = share.first;
+  gather_spheres([a](std::ptrdiff_t m) { return a + m; }, share.second - a, prefetch_far_);
 }
 
 void Simulation::gather_slot(std::int32_t s, bool prefetch) {

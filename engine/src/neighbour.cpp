@@ -458,7 +458,9 @@ void Simulation::build_gather_schedule(int team) {
   sched_first_.assign(std::size_t(team) + 1, 0);
   std::vector<std::int32_t> slot(static_cast<std::size_t>(nr));
   for (int t = 0; t < team; ++t) {
-    const auto [a, b] = share_of(nr, t, team);
+    // (Plain variables: clang before 16 cannot capture a structured binding.)
+    const auto share = share_of(nr, t, team);
+    const std::ptrdiff_t a = share.first, b = share.second;
     const std::int32_t tiles = std::int32_t((b - a + tile - 1) / tile);
     const std::int32_t deferred = tiles;  // the slot after the tiles
     // The slot of q: the tile in which the last of its pairs (i-side, j-side, its ghosts')

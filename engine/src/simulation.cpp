@@ -201,7 +201,15 @@ void Simulation::sync() {
 void Simulation::forces_in_region() {
   // The pair and wall loops write per contact and read only kinematics: no barrier between
   // them. The wall totals and the gather read every thread's contacts: one barrier before.
-  if (!tiled_) {
+  // Tiled, the walls come first, so that the tiles' gathers can add them, and only the
+  // spheres with another thread's pairs are gathered after the barrier.
+  if (tiled_) {
+    if (!walls.empty()) {
+      wall_forces();
+      mark_phase(Phase::Walls);
+    }
+    pair_and_gather_tiles();
+  } else {
     pair_forces();
     export_forces();
     mark_phase(Phase::Contact);
@@ -209,29 +217,17 @@ void Simulation::forces_in_region() {
       wall_forces();
       mark_phase(Phase::Walls);
     }
-    sync();
-    if (!walls.empty()) {
-      wall_totals();  // one thread per wall, no barrier: only the step hooks read the totals
-      mark_phase(Phase::Walls);
-    }
-    gather_forces();  // marks the periodic force return and the gather; no barrier
-    mark_phase(Phase::Gather);
-    return;
   }
-  // Tiled: the walls come first, so that the tiles' gathers can add them; after the
-  // barrier, the gather of the spheres with another thread's pairs.
-  if (!walls.empty()) {
-    wall_forces();
-    mark_phase(Phase::Walls);
-  }
-  pair_and_gather_tiles();
   sync();
   if (!walls.empty()) {
     wall_totals();  // one thread per wall, no barrier: only the step hooks read the totals
     mark_phase(Phase::Walls);
   }
-  // The deferred slot: marks the periodic force return and the gather; no barrier.
-  gather_slot(sched_first_[omp_get_thread_num() + 1] - 1, prefetch_far_);
+  // Each marks the periodic force return and the gather; no barrier.
+  if (tiled_)
+    gather_slot(sched_first_[omp_get_thread_num() + 1] - 1, prefetch_far_);  // the last slot
+  else
+    gather_forces();
   mark_phase(Phase::Gather);
 }
 
