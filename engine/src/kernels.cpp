@@ -429,12 +429,13 @@ void Simulation::gather_spheres(At at, std::ptrdiff_t n, bool prefetch) {
   constexpr std::ptrdiff_t kAhead = 32;
   for (std::ptrdiff_t m = 0; m < n; ++m) {
     const std::ptrdiff_t q = at(m);
-    // Large scenes: the j-side pairs of the sphere kAhead places on are prefetched (six
-    // lines each, non-temporal: with the default hint the next step's pair loop lost what
-    // the gather gained). Its pairs lie in the blocks of the spheres around it, a window of
-    // pair arrays past the caches, and each line's first read was a miss the hardware does
-    // not foresee (the indices come from j_at): 72-80 -> 52-57 ns of gather per sphere-step
-    // at 256k (docs/performance.md, 18 December 2026). A hint only: the same bits.
+    // With `prefetch` (large scenes, except in the tiles, where the pairs are still in the
+    // caches and it gained nothing): the j-side pairs of the sphere kAhead places on are
+    // prefetched (six lines each, non-temporal: with the default hint the next step's pair
+    // loop lost what the gather gained). Its pairs lie in the blocks of the spheres around it, a
+    // window of pair arrays past the caches, and each line's first read was a miss the hardware
+    // does not foresee (the indices come from j_at): 72-80 -> 52-57 ns of gather per sphere-step at
+    // 256k (docs/performance.md, 18 December 2026). A hint only: the same bits.
     if (prefetch && m + kAhead < n) {
       const std::ptrdiff_t qa = at(m + kAhead);
       for (std::int32_t u = pl.j_begin[qa]; u < pl.j_begin[qa + 1]; ++u) {
