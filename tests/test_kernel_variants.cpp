@@ -173,7 +173,8 @@ TEST(KernelVariants, OneMaterialKernelMatchesTheTableReads) {
 
 namespace {
 
-// The same run with the force pass in tiles of `tile` spheres, at `threads` threads.
+// The same run with the force pass in tiles of `tile` spheres (0: untiled), at `threads`
+// threads.
 template <class Setup>
 std::vector<double> run_tiled(Setup setup, std::ptrdiff_t tile, int threads, int steps) {
   omp_set_num_threads(threads);
@@ -184,6 +185,7 @@ std::vector<double> run_tiled(Setup setup, std::ptrdiff_t tile, int threads, int
   s.params.min_particles_per_thread = 1;
   s.initialise();
   s.run(steps);
+  EXPECT_EQ(s.force_pass_tiled(), tile > 0) << "tile " << tile;
   omp_set_num_threads(omp_get_num_procs());
   return state_and_wall_bits(s);
 }
@@ -230,4 +232,15 @@ TEST(KernelVariants, TileOfNoSpheresIsRefused) {
   boxed_cloud(s, 0.3, 0.5, 4, 0.002, 0.003, 4);
   s.params.gather_tile_spheres = 0;
   EXPECT_THROW(s.initialise(), std::invalid_argument);
+}
+
+// Below tile_from_spheres (32,768 by default) the force pass runs untiled; from it, in tiles.
+TEST(KernelVariants, TilesFromTheThresholdOn) {
+  for (const std::size_t from : {std::size_t(32768), std::size_t(512)}) {
+    Simulation s;
+    boxed_cloud(s, 0.3, 0.5, 8, 0.002, 0.003, 4);  // 512 spheres
+    if (from != 32768) s.params.tile_from_spheres = from;
+    s.initialise();
+    EXPECT_EQ(s.force_pass_tiled(), from <= s.particles().total()) << "from " << from;
+  }
 }

@@ -166,6 +166,9 @@ class Simulation {
   /// Whether the pair loop prefetches its far j and the gather its j-side pairs
   /// (SimulationParams::prefetch_from_spheres).
   bool prefetches_far() const { return prefetch_far_; }
+  /// Whether the force pass runs in tiles (SimulationParams::tile_from_spheres; since the
+  /// last rebuild or change of team).
+  bool force_pass_tiled() const { return tiled_; }
   /// Overrides the kernel chosen from the scene (for tests and benchmarks).
   void force_features(const KernelFeatures& f);
 
