@@ -102,24 +102,23 @@ inline ContactForce hertz_mindlin(double nx, double ny, double nz, double delta,
     const double fs2 = ftx * ftx + fty * fty + ftz * ftz;
     const double fcrit = c.mu * fn;
     const bool slide = fs2 > fcrit * fcrit;
-    const double sc = slide ? fcrit / std::sqrt(fs2) : 1.0;
-    ftx *= sc;
-    fty *= sc;
-    ftz *= sc;
     if constexpr (Damping) {
       // Sticking: spring plus damping, the total still capped at mu F_n.
       const double gt = slide ? 0.0 : c.ct * sqrt_ma;
       ftx -= gt * vtx;
       fty -= gt * vty;
       ftz -= gt * vtz;
-      const double ft2 = ftx * ftx + fty * fty + ftz * ftz;
-      // (A sliding force is already on the cap: rescaling it again would only add
-      // round-off, and the kernel without damping must give the same bits.)
-      const double cap = !slide && ft2 > fcrit * fcrit ? fcrit / std::sqrt(ft2) : 1.0;
-      ftx *= cap;
-      fty *= cap;
-      ftz *= cap;
     }
+    // One cap for both cases, so one square root and one division per contact: sliding,
+    // gt = 0 has left the spring force as it was (x - 0 v = x) and the factor is the
+    // spring's truncation mu F_n / |k_t s|; sticking, it caps spring plus damping. (The same
+    // bits as truncating the spring first and capping the sticking force after.)
+    const double ft2 = Damping && !slide ? ftx * ftx + fty * fty + ftz * ftz : fs2;
+    const double cap = ft2 > fcrit * fcrit ? fcrit / std::sqrt(ft2) : 1.0;
+    ftx *= cap;
+    fty *= cap;
+    ftz *= cap;
+    const double sc = slide ? cap : 1.0;
     // The spring, truncated on the cap when sliding; reset when the contact is open.
     sx = touching ? px * sc : 0.0;
     sy = touching ? py * sc : 0.0;
