@@ -151,6 +151,10 @@ SCENES = [
           "expanded without friction, consolidated and sheared at its generation pressure of "
           "3000 kPa (a sensitivity run)", "Table 1, generation protocol and confining pressure",
           specimen="mono-quadrant-dense", pressure="3.0e6", macro_interval=1000),
+    scene("poly-periodic-dense-3000kpa", "Polydisperse quadrant, periodic, the specimen "
+          "expanded without friction, consolidated and sheared at its generation pressure of "
+          "3000 kPa (a sensitivity run)", "Table 1, generation protocol and confining pressure",
+          specimen="poly-quadrant-dense", pressure="3.0e6", macro_interval=1000),
     scene("mono-periodic-10k", "10,000-sphere monodisperse quadrant, periodic boundaries",
           "the 10,000-sphere check of the circumferential boundaries",
           specimen="mono-quadrant-10k", servo_gain=0.2),

@@ -13,8 +13,8 @@ mkdir -p "$runs"
 if (($#)); then names=("$@"); else
   names=(mono-periodic poly-periodic walls-fbd0 walls-fbd0.096 walls-fbd0.228 fbb-0.178 fbb-0.268
          fbd-0 fbd-0.05 fbd-0.1 fbd-0.3 mono-periodic-dense mono-periodic-3000kpa
-         mono-periodic-dense-3000kpa mono-periodic-10k mono-cylinder mono-periodic-band
-         poly-periodic-band)
+         mono-periodic-dense-3000kpa poly-periodic-dense-3000kpa mono-periodic-10k mono-cylinder
+         mono-periodic-band poly-periodic-band)
   # Also written, not run by default: mono-cylinder-band, walls-fbd{0,0.096,0.228}-band,
   # walls-fbd{0,0.096,0.228}-friction.
 fi

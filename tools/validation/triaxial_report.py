@@ -194,6 +194,7 @@ def main():
           "|---|---|---|---|---|---|---|---|"]
     others = ["fbb-0.178", "fbb-0.268", "fbd-0", "fbd-0.05", "fbd-0.1", "fbd-0.3",
               "mono-periodic-dense", "mono-periodic-3000kpa", "mono-periodic-dense-3000kpa",
+              "poly-periodic-dense-3000kpa",
               "mono-periodic-10k", "mono-cylinder",
               "mono-periodic-band", "poly-periodic-band"]
     # Written by make_scenes.py but not run by default (run_triaxial.sh): listed when run.
