@@ -375,17 +375,17 @@ void Simulation::gather_forces() {
   // (Plain variables: clang before 16 cannot capture a structured binding.)
   const auto share = static_share(static_cast<std::ptrdiff_t>(p_.n_real));
   const std::ptrdiff_t a = share.first;
-  gather_spheres([a](std::ptrdiff_t m) { return a + m; }, share.second - a, prefetch_far_);
+  gather_spheres([a](std::ptrdiff_t m) { return a + m; }, share.second - a, prefetch_far_, true);
 }
 
 void Simulation::gather_slot(std::int32_t s, bool prefetch) {
   const std::int32_t* list = sched_q_.data() + sched_begin_[s];
   gather_spheres([list](std::ptrdiff_t m) { return list[m]; },
-                 sched_begin_[s + 1] - sched_begin_[s], prefetch);
+                 sched_begin_[s + 1] - sched_begin_[s], prefetch, false);
 }
 
 template <class At>
-void Simulation::gather_spheres(At at, std::ptrdiff_t n, bool prefetch) {
+void Simulation::gather_spheres(At at, std::ptrdiff_t n, bool prefetch, bool contiguous) {
   const std::ptrdiff_t nr = static_cast<std::ptrdiff_t>(p_.n_real);
   const PairList& pl = pairs_;
   const bool torques = features_.friction && features_.rotation;
@@ -408,19 +408,29 @@ void Simulation::gather_spheres(At at, std::ptrdiff_t n, bool prefetch) {
   const bool has_ghosts = p_.n_ghost > 0;
   if (has_ghosts) {
     const ImageGroup& g = ghosts_->images();
-    for (std::ptrdiff_t m = 0; m < n; ++m) {
-      const std::ptrdiff_t o = at(m);
-      // Ghost totals, rotated back into the owner's frame: R(-k) f.
-      for (std::ptrdiff_t q = nr + ghost_begin_[o]; q < nr + ghost_begin_[o + 1]; ++q) {
-        double f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
-        j_side(q, f, t);
-        const Mat3& rb = g.rotation[g.inverse(p_.ghost_image[q - nr])];
-        p_.fx[q] = rb(0, 0) * f[0] + rb(0, 1) * f[1] + rb(0, 2) * f[2];
-        p_.fy[q] = rb(1, 0) * f[0] + rb(1, 1) * f[1] + rb(1, 2) * f[2];
-        p_.fz[q] = rb(2, 0) * f[0] + rb(2, 1) * f[1] + rb(2, 2) * f[2];
-        p_.tx[q] = rb(0, 0) * t[0] + rb(0, 1) * t[1] + rb(0, 2) * t[2];
-        p_.ty[q] = rb(1, 0) * t[0] + rb(1, 1) * t[1] + rb(1, 2) * t[2];
-        p_.tz[q] = rb(2, 0) * t[0] + rb(2, 1) * t[1] + rb(2, 2) * t[2];
+    // Ghost totals, rotated back into the owner's frame: R(-k) f.
+    auto ghost_total = [&](std::ptrdiff_t q) {
+      double f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
+      j_side(q, f, t);
+      const Mat3& rb = g.rotation[g.inverse(p_.ghost_image[q - nr])];
+      p_.fx[q] = rb(0, 0) * f[0] + rb(0, 1) * f[1] + rb(0, 2) * f[2];
+      p_.fy[q] = rb(1, 0) * f[0] + rb(1, 1) * f[1] + rb(1, 2) * f[2];
+      p_.fz[q] = rb(2, 0) * f[0] + rb(2, 1) * f[1] + rb(2, 2) * f[2];
+      p_.tx[q] = rb(0, 0) * t[0] + rb(0, 1) * t[1] + rb(0, 2) * t[2];
+      p_.ty[q] = rb(1, 0) * t[0] + rb(1, 1) * t[1] + rb(1, 2) * t[2];
+      p_.tz[q] = rb(2, 0) * t[0] + rb(2, 1) * t[1] + rb(2, 2) * t[2];
+    };
+    // Ghosts are listed by owner: for a run of spheres at(0) .. at(0) + n - 1 theirs are one
+    // range, visited without looking at the spheres that have none (most of them).
+    if (contiguous) {
+      if (n > 0)
+        for (std::ptrdiff_t q = nr + ghost_begin_[at(0)]; q < nr + ghost_begin_[at(0) + n]; ++q)
+          ghost_total(q);
+    } else {
+      for (std::ptrdiff_t m = 0; m < n; ++m) {
+        const std::ptrdiff_t o = at(m);
+        for (std::ptrdiff_t q = nr + ghost_begin_[o]; q < nr + ghost_begin_[o + 1]; ++q)
+          ghost_total(q);
       }
     }
     mark_phase(Phase::Periodic);

@@ -552,24 +552,25 @@ void Simulation::refresh_ghosts() {
   double* __restrict wy = p_.wy.data();
   double* __restrict wz = p_.wz.data();
   const std::ptrdiff_t g0 = ghost_begin_[a], g1 = ghost_begin_[b];
+  // An image is a rotation about z (images.hpp): only its x-y block is read, and z is copied
+  // (the full product adds exact zeros: the same values).
 #pragma omp simd
   for (std::ptrdiff_t g = g0; g < g1; ++g) {
     const std::ptrdiff_t q = nr + g, o = owner[g];
     const double* r = rot + 9 * image[g];
-    const double r00 = r[0], r10 = r[1], r20 = r[2], r01 = r[3], r11 = r[4], r21 = r[5];
-    const double r02 = r[6], r12 = r[7], r22 = r[8];
-    const double ax = x[o], ay = y[o], az = z[o];
-    x[q] = r00 * ax + r01 * ay + r02 * az;
-    y[q] = r10 * ax + r11 * ay + r12 * az;
-    z[q] = r20 * ax + r21 * ay + r22 * az;
-    const double bx = vx[o], by = vy[o], bz = vz[o];
-    vx[q] = r00 * bx + r01 * by + r02 * bz;
-    vy[q] = r10 * bx + r11 * by + r12 * bz;
-    vz[q] = r20 * bx + r21 * by + r22 * bz;
-    const double cx = wx[o], cy = wy[o], cz = wz[o];
-    wx[q] = r00 * cx + r01 * cy + r02 * cz;
-    wy[q] = r10 * cx + r11 * cy + r12 * cz;
-    wz[q] = r20 * cx + r21 * cy + r22 * cz;
+    const double r00 = r[0], r10 = r[1], r01 = r[3], r11 = r[4];
+    const double ax = x[o], ay = y[o];
+    x[q] = r00 * ax + r01 * ay;
+    y[q] = r10 * ax + r11 * ay;
+    z[q] = z[o];
+    const double bx = vx[o], by = vy[o];
+    vx[q] = r00 * bx + r01 * by;
+    vy[q] = r10 * bx + r11 * by;
+    vz[q] = vz[o];
+    const double cx = wx[o], cy = wy[o];
+    wx[q] = r00 * cx + r01 * cy;
+    wy[q] = r10 * cx + r11 * cy;
+    wz[q] = wz[o];
   }
 }
 

@@ -243,8 +243,9 @@ class Simulation {
   void gather_forces();  // the calling thread's share, ghosts first
   /// The gather of n real spheres, q = at(0) .. at(n - 1): first their ghosts' totals, then
   /// their sums. Each sphere's sum is in a fixed order (pair_list.hpp) whenever it runs.
+  /// contiguous: at(m) = at(0) + m.
   template <class At>
-  void gather_spheres(At at, std::ptrdiff_t n, bool prefetch);
+  void gather_spheres(At at, std::ptrdiff_t n, bool prefetch, bool contiguous);
   /// The gather of the spheres of slot s of the schedule (build_gather_schedule).
   void gather_slot(std::int32_t s, bool prefetch);
   /// The calling thread's pair loop and gather, tile by tile (build_gather_schedule); then
