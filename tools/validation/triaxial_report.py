@@ -75,18 +75,19 @@ FIG7_PAPER = [(15.2, "paper 15.2° (fbd 0)"), (17.4, "17.4° periodic"), (18.1, 
               (20.0, "20.0° (0.228)")]
 
 
-def figure_sweep(runs, names, labels, key, title, out, paper_lines=()):
+def figure_sweep(runs, names, labels, key, title, out, paper_lines=(), first_right=False):
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     for n, lab in zip(names, labels):
         s = load(runs, n)
         if s:
             curve(ax, s, key, lab)
     # Labels alternate between the left and the right end, so that close lines stay legible.
-    x_right = 0.78 * ax.get_xlim()[1]
+    x_right = 0.99 * ax.get_xlim()[1]
     for k, (d, lab) in enumerate(sorted(paper_lines)):
         ax.axhline(math.sin(math.radians(d)), ls=":", lw=0.8, color="grey")
-        ax.text(0.3 if k % 2 == 0 else x_right, math.sin(math.radians(d)) + 0.003, lab,
-                fontsize=7, color="grey")
+        left = (k + first_right) % 2 == 0
+        ax.text(0.3 if left else x_right, math.sin(math.radians(d)) + 0.003, lab, fontsize=7,
+                color="grey", ha="left" if left else "right")
     ax.set_xlabel("axial strain (%)")
     ax.set_ylabel(r"$(\sigma_1-\sigma_3)/(\sigma_1+\sigma_3)$" +
                   (" (area corrected)" if "area" in key else ""))
@@ -255,6 +256,23 @@ def main():
                  fig("triaxial_fig7_walls.png"),
                  paper_lines=FIG7_PAPER)
     figures = ["triaxial_fig5a_fbb.png", "triaxial_fig5b_fbd.png", "triaxial_fig7_walls.png"]
+    # The two readings of the paper's protocol side by side (docs/validation.md, stop 24).
+    readings = ["mono-periodic", "mono-periodic-dense-3000kpa", "poly-periodic",
+                "poly-periodic-dense-3000kpa"]
+    if all(load(a.runs, n) for n in readings):
+        labels = ["mono, e0 0.615, 80 kPa", "mono, dense, 3000 kPa", "poly, e0 0.604, 80 kPa",
+                  "poly, dense, 3000 kPa"]
+        figure_sweep(a.runs, readings, labels, "stress_ratio",
+                     "Fig. 4, two readings of the protocol (no area correction)",
+                     fig("triaxial_fig4_readings.png"),
+                     paper_lines=[(19.2, "paper mono 19.2°"), (20.0, "paper poly 20.0°")])
+        figure_sweep(a.runs, readings, labels, "stress_ratio_area_corrected",
+                     "Fig. 4, two readings of the protocol (area corrected)",
+                     fig("triaxial_fig4_readings_corrected.png"),
+                     paper_lines=[(17.4, "paper mono 17.4°"),
+                                  (16.1, "paper mono 16.1°, poly 15.9–16.2°")],
+                     first_right=True)
+        figures += ["triaxial_fig4_readings.png", "triaxial_fig4_readings_corrected.png"]
     if any(load(a.runs, n) for n in FRICTION_WALLS):
         figure_sweep(a.runs, [FRICTION_WALLS[0], FRICTION_WALLS[1], "mono-periodic",
                               FRICTION_WALLS[2]],
