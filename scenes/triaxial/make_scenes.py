@@ -144,17 +144,17 @@ SCENES = [
     scene("mono-periodic-3000kpa", "Monodisperse quadrant, periodic, consolidated and sheared "
           "at the generation pressure of 3000 kPa (a sensitivity run)",
           "Table 1, confining pressure", pressure="3.0e6", macro_interval=1000),
-    # Both readings together: the frictionless-expanded specimen (envelope R = 50.1 mm,
-    # H = 200.3 mm, the paper's stated size for its 3852 spheres; e = 0.569 over that volume)
-    # sheared at the 3000 kPa it came into equilibrium under (docs/validation.md, stop 24).
-    scene("mono-periodic-dense-3000kpa", "Monodisperse quadrant, periodic, the specimen "
-          "expanded without friction, consolidated and sheared at its generation pressure of "
-          "3000 kPa (a sensitivity run)", "Table 1, generation protocol and confining pressure",
-          specimen="mono-quadrant-dense", pressure="3.0e6", macro_interval=1000),
-    scene("poly-periodic-dense-3000kpa", "Polydisperse quadrant, periodic, the specimen "
-          "expanded without friction, consolidated and sheared at its generation pressure of "
-          "3000 kPa (a sensitivity run)", "Table 1, generation protocol and confining pressure",
-          specimen="poly-quadrant-dense", pressure="3.0e6", macro_interval=1000),
+] + [
+    # Both readings together: the frictionless-expanded specimens (monodisperse: envelope
+    # R = 50.1 mm, H = 200.3 mm, the paper's stated size for its 3852 spheres, e = 0.569 over
+    # that volume; polydisperse: R = 49.95 mm, e = 0.547) sheared at the 3000 kPa they came
+    # into equilibrium under (docs/validation.md, stop 24).
+    scene(f"{k}-periodic-dense-3000kpa", f"{kind} quadrant, periodic, the specimen expanded "
+          "without friction, consolidated and sheared at its generation pressure of 3000 kPa "
+          "(a sensitivity run)", "Table 1, generation protocol and confining pressure",
+          specimen=f"{k}-quadrant-dense", pressure="3.0e6", macro_interval=1000)
+    for k, kind in (("mono", "Monodisperse"), ("poly", "Polydisperse"))
+] + [
     scene("mono-periodic-10k", "10,000-sphere monodisperse quadrant, periodic boundaries",
           "the 10,000-sphere check of the circumferential boundaries",
           specimen="mono-quadrant-10k", servo_gain=0.2),
