@@ -552,8 +552,9 @@ void Simulation::refresh_ghosts() {
   double* __restrict wy = p_.wy.data();
   double* __restrict wz = p_.wz.data();
   const std::ptrdiff_t g0 = ghost_begin_[a], g1 = ghost_begin_[b];
-  // An image is a rotation about z (images.hpp): only its x-y block is read, and z is copied
-  // (the full product adds exact zeros: the same values).
+  // An image is a rotation about z (images.hpp, its other entries exact zeros and one): only
+  // its x-y block is read, and z is copied. The full product only added those zeros, so the
+  // values are the same (a coordinate that is exactly zero may differ in its sign).
 #pragma omp simd
   for (std::ptrdiff_t g = g0; g < g1; ++g) {
     const std::ptrdiff_t q = nr + g, o = owner[g];
