@@ -11,7 +11,9 @@ using namespace dem;
 
 namespace {
 
-std::vector<double> run_state(int threads) {
+// `chunk` > 0: the 1500 steps as run(chunk) calls (each step's closing half kick fused into
+// the next step's kick and drift, but the last of a call's); 0: as step() calls.
+std::vector<double> run_state(int threads, std::uint64_t chunk = 1500, double damping = 0.0) {
   omp_set_num_threads(threads);
   Simulation s;
   const auto m = dem::test::add_material(s, "soft", 5e7, 0.3, 2500);
@@ -24,7 +26,12 @@ std::vector<double> run_state(int threads) {
   s.params.skin = 0.0003;
   s.params.gravity = Vec3(0, 0, -9.81);
   s.params.min_particles_per_thread = 1;  // use every thread even on this small scene
-  s.run(1500);
+  s.params.local_damping = damping;
+  s.params.global_damping = 10 * damping;
+  if (chunk == 0)
+    for (int k = 0; k < 1500; ++k) s.step();
+  else
+    for (std::uint64_t k = 0; k < 1500; k += chunk) s.run(std::min<std::uint64_t>(chunk, 1500 - k));
   const auto& p = s.particles();
   std::vector<double> out;
   for (const auto* a :
@@ -47,5 +54,20 @@ TEST(Determinism, BitIdenticalAcrossThreadCounts) {
     ASSERT_EQ(one.size(), other.size()) << t << " threads";
     EXPECT_EQ(std::memcmp(one.data(), other.data(), one.size() * sizeof(double)), 0)
         << t << " threads";
+  }
+}
+
+// Simulation::run defers each closing half kick into the next step's opening kick: the same
+// operations in the same order, so the same bits as step() by step(), with and without
+// local and global damping, in any chunking and at any thread count.
+TEST(Determinism, RunFusingTheKicksEqualsStepByStep) {
+  for (double damping : {0.0, 0.3}) {
+    const auto ref = run_state(1, 0, damping);
+    for (auto [threads, chunk] : {std::pair{1, 1500}, {1, 7}, {2, 64}, {2, 0}}) {
+      const auto other = run_state(threads, std::uint64_t(chunk), damping);
+      ASSERT_EQ(ref.size(), other.size());
+      EXPECT_EQ(std::memcmp(ref.data(), other.data(), ref.size() * sizeof(double)), 0)
+          << threads << " threads, chunks of " << chunk << ", damping " << damping;
+    }
   }
 }

@@ -490,10 +490,13 @@ void Simulation::gather_spheres(At at, std::ptrdiff_t n, bool prefetch, bool con
 
 // The half kick of the spheres [a, b): v += h (f/m + g), w += h t/I, with Cundall's local
 // damping and global damping applied to f and t first; with Drift, then x += dt v and
-// rot += dt w, returning the largest squared displacement since the last rebuild.
+// rot += dt w, returning the largest squared displacement since the last rebuild. With
+// Close, the closing half kick of the step before (deferred by Simulation::run) comes first:
+// velocity Verlet's two half kicks on the same force, one after the other, in one pass
+// over the arrays instead of two (the same operations in the same order: the same bits).
 // Vectorised (`omp simd` over restrict pointers): the same operations in the same order as
 // a scalar loop, so the same bits.
-template <bool Damp, bool Drift>
+template <bool Damp, bool Drift, bool Close>
 double kick_range(ParticleStore& p, const SimulationParams& params, std::ptrdiff_t a,
                   std::ptrdiff_t b) {
   const double h = 0.5 * params.dt, dt = params.dt;
@@ -535,25 +538,33 @@ double kick_range(ParticleStore& p, const SimulationParams& params, std::ptrdiff
 #pragma omp simd reduction(max : max_d2)
   for (std::ptrdiff_t q = a; q < b; ++q) {
     const double im = inv_m[q], ii = inv_i[q];
-    double f0 = fx[q], f1 = fy[q], f2 = fz[q];
-    double t0 = tx[q], t1 = ty[q], t2 = tz[q];
-    if constexpr (Damp) {
-      const double m = im > 0.0 ? 1.0 / im : 0.0;
-      const double iner = ii > 0.0 ? 1.0 / ii : 0.0;
-      f0 = damped(f0, m * gx, vx[q], m);
-      f1 = damped(f1, m * gy, vy[q], m);
-      f2 = damped(f2, m * gz, vz[q], m);
-      t0 = damped(t0, 0.0, wx[q], iner);
-      t1 = damped(t1, 0.0, wy[q], iner);
-      t2 = damped(t2, 0.0, wz[q], iner);
-    }
     const bool moves = im > 0.0, on_axis = flags[q] & kOnAxis;
-    double u0 = moves ? vx[q] + h * (f0 * im + gx) : vx[q];
-    double u1 = moves ? vy[q] + h * (f1 * im + gy) : vy[q];
-    const double u2 = moves ? vz[q] + h * (f2 * im + gz) : vz[q];
-    u0 = on_axis ? 0.0 : u0;
-    u1 = on_axis ? 0.0 : u1;
-    const double s0 = wx[q] + h * t0 * ii, s1 = wy[q] + h * t1 * ii, s2 = wz[q] + h * t2 * ii;
+    double u0 = vx[q], u1 = vy[q], u2 = vz[q], s0 = wx[q], s1 = wy[q], s2 = wz[q];
+    // The half kicks of (u, s) by this step's force and torque: with Close, the step
+    // before's closing one, then this step's opening one. (A loop, not a lambda: GCC does
+    // not vectorise the outer loop over a lambda that captures its locals.)
+    for (int pass = Close ? 0 : 1; pass < 2; ++pass) {
+      double f0 = fx[q], f1 = fy[q], f2 = fz[q];
+      double t0 = tx[q], t1 = ty[q], t2 = tz[q];
+      if constexpr (Damp) {
+        const double m = im > 0.0 ? 1.0 / im : 0.0;
+        const double iner = ii > 0.0 ? 1.0 / ii : 0.0;
+        f0 = damped(f0, m * gx, u0, m);
+        f1 = damped(f1, m * gy, u1, m);
+        f2 = damped(f2, m * gz, u2, m);
+        t0 = damped(t0, 0.0, s0, iner);
+        t1 = damped(t1, 0.0, s1, iner);
+        t2 = damped(t2, 0.0, s2, iner);
+      }
+      u0 = moves ? u0 + h * (f0 * im + gx) : u0;
+      u1 = moves ? u1 + h * (f1 * im + gy) : u1;
+      u2 = moves ? u2 + h * (f2 * im + gz) : u2;
+      u0 = on_axis ? 0.0 : u0;
+      u1 = on_axis ? 0.0 : u1;
+      s0 = s0 + h * t0 * ii;
+      s1 = s1 + h * t1 * ii;
+      s2 = s2 + h * t2 * ii;
+    }
     vx[q] = u0;
     vy[q] = u1;
     vz[q] = u2;
@@ -576,23 +587,25 @@ double kick_range(ParticleStore& p, const SimulationParams& params, std::ptrdiff
   return max_d2;
 }
 
-template <bool Drift>
+template <bool Drift, bool Close>
 double kick_share(ParticleStore& p, const SimulationParams& params) {
   const auto [a, b] = static_share(static_cast<std::ptrdiff_t>(p.n_real));
   return params.local_damping > 0.0 || params.global_damping > 0.0
-             ? kick_range<true, Drift>(p, params, a, b)
-             : kick_range<false, Drift>(p, params, a, b);
+             ? kick_range<true, Drift, Close>(p, params, a, b)
+             : kick_range<false, Drift, Close>(p, params, a, b);
 }
 
 void Simulation::half_kick() {
-  kick_share<false>(p_, params);
+  kick_share<false, false>(p_, params);
 }
 
 void Simulation::kick_drift() {
   // One pass over the calling thread's share: kick, then drift. No barrier: the loops after it
   // in the same region (the ghost refresh) read only this thread's spheres.
   // Per-thread maxima; the largest is exact whatever the partition.
-  thread_max_[omp_get_thread_num() * kPad] = kick_share<true>(p_, params);
+  // With a closing half kick pending (Simulation::run), it goes first, in the same pass.
+  thread_max_[omp_get_thread_num() * kPad] =
+      kick_pending_ ? kick_share<true, true>(p_, params) : kick_share<true, false>(p_, params);
 }
 
 }  // namespace dem

@@ -279,6 +279,10 @@ void Simulation::compute_forces() {
 }
 
 void Simulation::step() {
+  advance(true);
+}
+
+void Simulation::advance(bool close) {
   if (!initialised_) initialise();
   ensure_thread_halo();
   thread_max_.assign(std::size_t(team_size()) * kPad, 0.0);
@@ -288,7 +292,7 @@ void Simulation::step() {
     // Each thread moves its share of the spheres and then their ghosts, with no barrier in
     // between; the closing barrier of this region is the one the pair loop needs. (A
     // rebuild below lists and refreshes the ghosts anew.)
-    kick_drift();
+    kick_drift();  // with the step before's closing half kick when it was deferred
     mark_phase(Phase::Integrate);
     if (p_.n_ghost > 0) {
       refresh_ghosts();
@@ -299,6 +303,7 @@ void Simulation::step() {
     mark_phase(Phase::Contact);
   }
   mark_phase(Phase::Wait);  // the closing barrier
+  kick_pending_ = false;
   const double max_d2 = largest_displacement2();
   for (auto& w : walls) {
     w.point += params.dt * w.velocity;
@@ -342,13 +347,14 @@ void Simulation::step() {
         }
       }
     }
-    if (!failure) {
+    if (!failure && close) {
       half_kick();
       mark_phase(Phase::Integrate);
     }
   }
   mark_phase(Phase::Wait);  // the closing barrier
   if (failure) std::rethrow_exception(failure);
+  kick_pending_ = !close;
   ++counters_.step;
   counters_.time += params.dt;
   if (!hooks_.empty()) {
@@ -358,7 +364,11 @@ void Simulation::step() {
 }
 
 void Simulation::run(std::uint64_t steps) {
-  for (std::uint64_t s = 0; s < steps; ++s) step();
+  // Without step hooks nothing looks at the state between these steps, so each step's
+  // closing half kick is deferred into the next step's opening kick and drift (one pass over
+  // the sphere arrays fewer per step; the same bits), and only the last one is done in place.
+  const bool defer = hooks_.empty();
+  for (std::uint64_t s = 0; s < steps; ++s) advance(!defer || s + 1 == steps);
 }
 
 double Simulation::particle_weight(std::size_t q) const {

@@ -285,8 +285,32 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
       return s < scene.steps;
     };
     Triaxial::Stage stage = tx ? tx->stage() : Triaxial::Stage::Done;
+    // Without a triaxial test (which looks at every step), the steps up to the next output,
+    // check or checkpoint go to Simulation::run as one call, which fuses each step's closing
+    // half kick into the next step's opening one (the same results). A call is at most
+    // kRunChunk steps, so that a signal or a timed checkpoint waits no longer than that.
+    constexpr std::uint64_t kRunChunk = 64;
+    auto steps_to_event = [&](std::uint64_t s) {
+      std::uint64_t n = std::min<std::uint64_t>(kRunChunk, scene.steps - s);
+      auto upto = [&](std::uint64_t every) {
+        if (every > 0) n = std::min(n, every - s % every);
+      };
+      upto(check);
+      if (out) {
+        upto(scene.output.timeseries_interval);
+        upto(scene.output.dump_interval);
+        upto(ckpt_every);
+      }
+      return n;
+    };
     for (; more(steps_done) && !g_stop; ++steps_done) {
-      sim.step();
+      if (tx) {
+        sim.step();
+      } else {
+        const std::uint64_t n = steps_to_event(steps_done);
+        sim.run(n);
+        steps_done += n - 1;  // the loop's increment adds the last
+      }
       if (out) {
         ScopedPhase sp(sim.timers(), Phase::Output);
         out->maybe_write(sim);

@@ -133,6 +133,8 @@ class Simulation {
 
   // ---- stepping -----------------------------------------------------------------------
   void step();
+  /// `steps` steps; the same results as as many step() calls, but without step hooks each
+  /// closing half kick but the last is fused into the next step's kick and drift.
   void run(std::uint64_t steps);
   /// Forces a neighbour rebuild at the next step.
   void request_rebuild() { rebuild_requested_ = true; }
@@ -261,6 +263,9 @@ class Simulation {
   /// Half kick and drift of the calling thread's share, no barrier; leaves the thread's
   /// largest squared displacement since the rebuild in thread_max_.
   void kick_drift();
+  /// One step; with `close` false, its closing half kick is left to the next step's
+  /// kick_drift (kick_pending_), so that the state is settled only after a closing step.
+  void advance(bool close);
   void forces_in_region();
   void mark_phase(Phase p);  // master: adds the time since the last mark to phase p
   void sync();               // a barrier; the master's wait at it is charged to Phase::Wait
@@ -271,6 +276,7 @@ class Simulation {
   void core_state(A& ar);
 
   ParticleStore p_;
+  bool kick_pending_ = false;  // the last step's closing half kick is deferred (run())
   PairList pairs_;
   WallContactList wall_contacts_;
   std::unique_ptr<GhostSource> ghosts_;
