@@ -13,7 +13,8 @@ namespace {
 
 // `chunk` > 0: the 1500 steps as run(chunk) calls (each step's closing half kick fused into
 // the next step's kick and drift, but the last of a call's); 0: as step() calls.
-std::vector<double> run_state(int threads, std::uint64_t chunk = 1500, double damping = 0.0) {
+std::vector<double> run_state(int threads, std::uint64_t chunk = 1500, double damping = 0.0,
+                              std::vector<double> weights = {}) {
   omp_set_num_threads(threads);
   Simulation s;
   const auto m = dem::test::add_material(s, "soft", 5e7, 0.3, 2500);
@@ -26,6 +27,7 @@ std::vector<double> run_state(int threads, std::uint64_t chunk = 1500, double da
   s.params.skin = 0.0003;
   s.params.gravity = Vec3(0, 0, -9.81);
   s.params.min_particles_per_thread = 1;  // use every thread even on this small scene
+  s.params.thread_weights = weights;
   s.params.local_damping = damping;
   s.params.global_damping = 10 * damping;
   if (chunk == 0)
@@ -70,4 +72,18 @@ TEST(Determinism, RunFusingTheKicksEqualsStepByStep) {
           << threads << " threads, chunks of " << chunk << ", damping " << damping;
     }
   }
+}
+
+// The results do not depend on where the threads' shares end: a lopsided split, each way,
+// and the measured split (balance_threads, the default) give the bits of one thread.
+TEST(Determinism, AnySplitOfTheSpheresGivesTheSameBits) {
+  const auto one = run_state(1);
+  for (const std::vector<double>& w : {std::vector<double>{0.8, 0.2}, {0.15, 0.85}}) {
+    const auto other = run_state(2, 64, 0.0, w);
+    ASSERT_EQ(one.size(), other.size());
+    EXPECT_EQ(std::memcmp(one.data(), other.data(), one.size() * sizeof(double)), 0)
+        << "weights " << w[0] << " / " << w[1];
+  }
+  const auto three = run_state(3, 64, 0.0, {0.5, 0.1, 0.4});
+  EXPECT_EQ(std::memcmp(one.data(), three.data(), one.size() * sizeof(double)), 0);
 }

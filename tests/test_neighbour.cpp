@@ -9,6 +9,7 @@
 #include <sstream>
 #include <string>
 
+#include "dem/partition.hpp"
 #include "dem/simulation.hpp"
 #include "dem/state_io.hpp"
 #include "test_support.hpp"
@@ -152,6 +153,7 @@ TEST(Neighbour, ThreadHaloCopiesWhatTheOtherThreadWrites) {
   Simulation s;
   make_scene(s, 0.0004, 1, 0.5);
   s.params.min_particles_per_thread = 1;
+  s.params.balance_threads = false;  // the equal split that holder() writes out
   s.run(300);
   ASSERT_GT(s.counters().rebuilds, 1u);
   const ParticleStore& p = s.particles();
@@ -262,4 +264,30 @@ TEST(Neighbour, ForcesAreEachSpheresPairsSummedInPairOrder) {
     EXPECT_GT(torque_seen, 0.0);
   }
   omp_set_num_threads(omp_get_num_procs());
+}
+
+// The split of the spheres among the threads: shares in proportion to the weights, every
+// thread with a sphere; a thread that took twice as long per sphere gets fewer, half the way
+// to the balanced split at gain 0.5, and never below a quarter of the equal share.
+TEST(Partition, SharesFollowTheWeightsAndTheMeasuredSpeed) {
+  Partition part;
+  part.set(1000, {3.0, 1.0});
+  EXPECT_EQ(part.of(1000, 0, 2), (std::pair<std::ptrdiff_t, std::ptrdiff_t>{0, 750}));
+  EXPECT_EQ(part.of(1000, 1, 2), (std::pair<std::ptrdiff_t, std::ptrdiff_t>{750, 1000}));
+  // Another size or team than it was set for: the equal split.
+  EXPECT_EQ(part.of(1001, 0, 2), (std::pair<std::ptrdiff_t, std::ptrdiff_t>{0, 501}));
+  EXPECT_EQ(part.of(1000, 2, 3), (std::pair<std::ptrdiff_t, std::ptrdiff_t>{667, 1000}));
+  part.set(3, {1.0, 1e-9, 1e-9});
+  EXPECT_EQ(part.of(3, 1, 3), (std::pair<std::ptrdiff_t, std::ptrdiff_t>{1, 2}));
+  EXPECT_EQ(part.of(3, 2, 3), (std::pair<std::ptrdiff_t, std::ptrdiff_t>{2, 3}));
+
+  // 500 spheres each; thread 1 took twice as long: rates 2:1, balanced 2/3 : 1/3.
+  const auto w = balanced_weights({500, 500}, {1.0, 2.0}, 0.5);
+  ASSERT_EQ(w.size(), 2u);
+  EXPECT_NEAR(w[0], 0.5 + 0.5 * (2.0 / 3.0 - 0.5), 1e-12);
+  EXPECT_NEAR(w[1], 0.5 + 0.5 * (1.0 / 3.0 - 0.5), 1e-12);
+  EXPECT_NEAR(balanced_weights({500, 500}, {1.0, 1000.0}, 1.0)[1], 0.125, 1e-12);
+  // No time measured: the split stays.
+  const auto same = balanced_weights({300, 700}, {0.0, 1.0}, 0.5);
+  EXPECT_NEAR(same[0], 0.3, 1e-12);
 }

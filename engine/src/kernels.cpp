@@ -9,8 +9,8 @@
 #include <cmath>
 
 #include "dem/contact_law.hpp"
+#include "dem/partition.hpp"
 #include "dem/simulation.hpp"
-#include "partition.hpp"
 
 namespace dem {
 
@@ -229,14 +229,8 @@ void wall_loop(const ParticleStore& p, WallContactList& wc, const PlanarWall& w,
   const double* __restrict cmu = t.mu.data();
   const std::size_t row = Multi ? 0 : std::size_t(one) * nmat + wmat;  // one x the wall's
   const double kn0 = t.kn[row], kt0 = t.kt[row], cn0 = t.cn[row], ct0 = t.ct[row], mu0 = t.mu[row];
-  // Each thread takes the candidates whose sphere it owns (candidates are sorted by sphere):
-  // the kinematics it reads were written by its own core.
-  const auto [own_a, own_b] = static_share(std::ptrdiff_t(p.n_real));
-  const std::int32_t* first = std::lower_bound(part + begin, part + end, std::int32_t(own_a));
-  const std::int32_t* last = std::lower_bound(first, part + end, std::int32_t(own_b));
-  const std::ptrdiff_t c0 = first - part, c1 = last - part;
 #pragma omp simd
-  for (std::ptrdiff_t c = c0; c < c1; ++c) {
+  for (std::ptrdiff_t c = begin; c < end; ++c) {
     const std::int32_t i = part[c];
     const double ex = a.x[i] - px, ey = a.y[i] - py, ez = a.z[i] - pz;
     const double dist = ex * nx + ey * ny + ez * nz;
@@ -281,9 +275,16 @@ template <bool F, bool R, bool D>
 void wall_kernel_impl(Simulation& s) {
   WallContactList& wc = s.wall_contacts_;
   const std::int32_t one = s.sphere_material_;
+  // Each thread takes the candidates whose sphere it owns (candidates are sorted by sphere):
+  // the kinematics it reads were written by its own core.
+  const auto [own_a, own_b] = s.partition_.mine(std::ptrdiff_t(s.p_.n_real));
+  const std::int32_t* part = wc.particle.data();
   for (std::size_t w = 0; w < s.walls.size(); ++w) {
     const auto& wall = s.walls[w];
-    const std::int32_t b = wc.wall_begin[w], e = wc.wall_begin[w + 1];
+    const std::int32_t* first =
+        std::lower_bound(part + wc.wall_begin[w], part + wc.wall_begin[w + 1], own_a);
+    const std::int32_t* last = std::lower_bound(first, part + wc.wall_begin[w + 1], own_b);
+    const std::int32_t b = std::int32_t(first - part), e = std::int32_t(last - part);
     if (one < 0)
       wall_loop<F, R, D, true>(s.p_, wc, wall, b, e, s.coef_table_, one, s.params.dt);
     else
@@ -324,12 +325,12 @@ void Simulation::choose_kernel() {
 }
 
 void Simulation::pair_forces() {
-  const auto [a, b] = static_share(std::ptrdiff_t(p_.n_real));
+  const auto [a, b] = partition_.mine(std::ptrdiff_t(p_.n_real));
   pair_kernel_(*this, a, b);
 }
 
 void Simulation::pair_and_gather_tiles() {
-  const auto [a, b] = static_share(std::ptrdiff_t(p_.n_real));
+  const auto [a, b] = partition_.mine(std::ptrdiff_t(p_.n_real));
   const int t = omp_get_thread_num();
   std::int32_t s = sched_first_[t];
   for (std::ptrdiff_t q0 = a; q0 < b; q0 += sched_tile_, ++s) {
@@ -373,7 +374,7 @@ void Simulation::wall_totals() {
 
 void Simulation::gather_forces() {
   // (Plain variables: clang before 16 cannot capture a structured binding.)
-  const auto share = static_share(static_cast<std::ptrdiff_t>(p_.n_real));
+  const auto share = partition_.mine(std::ptrdiff_t(p_.n_real));
   const std::ptrdiff_t a = share.first;
   gather_spheres([a](std::ptrdiff_t m) { return a + m; }, share.second - a, prefetch_far_, true);
 }
@@ -588,15 +589,15 @@ double kick_range(ParticleStore& p, const SimulationParams& params, std::ptrdiff
 }
 
 template <bool Drift, bool Close>
-double kick_share(ParticleStore& p, const SimulationParams& params) {
-  const auto [a, b] = static_share(static_cast<std::ptrdiff_t>(p.n_real));
+double kick_share(ParticleStore& p, const SimulationParams& params, const Partition& part) {
+  const auto [a, b] = part.mine(std::ptrdiff_t(p.n_real));
   return params.local_damping > 0.0 || params.global_damping > 0.0
              ? kick_range<true, Drift, Close>(p, params, a, b)
              : kick_range<false, Drift, Close>(p, params, a, b);
 }
 
 void Simulation::half_kick() {
-  kick_share<false, false>(p_, params);
+  kick_share<false, false>(p_, params, partition_);
 }
 
 void Simulation::kick_drift() {
@@ -604,8 +605,9 @@ void Simulation::kick_drift() {
   // in the same region (the ghost refresh) read only this thread's spheres.
   // Per-thread maxima; the largest is exact whatever the partition.
   // With a closing half kick pending (Simulation::run), it goes first, in the same pass.
-  thread_max_[omp_get_thread_num() * kPad] =
-      kick_pending_ ? kick_share<true, true>(p_, params) : kick_share<true, false>(p_, params);
+  thread_max_[omp_get_thread_num() * kPad] = kick_pending_
+                                                 ? kick_share<true, true>(p_, params, partition_)
+                                                 : kick_share<true, false>(p_, params, partition_);
 }
 
 }  // namespace dem

@@ -8,8 +8,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "dem/partition.hpp"
 #include "dem/simulation.hpp"
-#include "partition.hpp"
 
 namespace dem {
 
@@ -384,6 +384,7 @@ void Simulation::build_thread_halo() {
   p.drop_halo();
   pairs_.drop_thread_halo();
   const int team = team_size();
+  split_spheres(team);
   halo_team_ = team;
   halo_begin_.assign(std::size_t(team) + 1, 0);
   export_begin_.assign(std::size_t(team) + 1, 0);
@@ -394,7 +395,7 @@ void Simulation::build_thread_halo() {
   // owner's thread). A pair is computed by the thread of its first sphere.
   std::vector<std::int32_t> writer(static_cast<std::size_t>(nt));
   for (int t = 0; t < team; ++t) {
-    const auto [a, b] = share_of(nr, t, team);
+    const auto [a, b] = partition_.of(nr, t, team);
     std::fill(writer.begin() + a, writer.begin() + b, t);
   }
   for (std::ptrdiff_t q = nr; q < nt; ++q) writer[q] = writer[p.ghost_owner[q - nr]];
@@ -433,13 +434,52 @@ void Simulation::build_thread_halo() {
   std::vector<std::int32_t> exports;
   for (int t = 0; t < team; ++t) {
     export_begin_[t] = std::int32_t(exports.size());
-    const auto [a, b] = share_of(nr, t, team);
+    const auto [a, b] = partition_.of(nr, t, team);
     for (std::int32_t k = pairs_.i_begin[a]; k < pairs_.i_begin[b]; ++k)
       if (crossing(std::size_t(k))) exports.push_back(k);
     pad(exports, export_begin_[t]);
   }
   export_begin_[team] = std::int32_t(exports.size());
   pairs_.set_export(exports);
+}
+
+bool Simulation::split_due() const {
+  if (!params.balance_threads || !params.thread_weights.empty() || halo_team_ < 2 ||
+      busy_steps_ < kBalanceSteps)
+    return false;
+  // Rebalanced between rebuilds only when a thread's time in the force pass is 2% above the
+  // mean: a new split rebuilds the thread halo (a few hundred microseconds at 4k spheres).
+  double sum = 0.0, top = 0.0;
+  for (int t = 0; t < halo_team_; ++t) {
+    const double b = thread_busy_[std::size_t(t) * kPad];
+    sum += b;
+    top = std::max(top, b);
+  }
+  return top > 1.02 * sum / halo_team_;
+}
+
+void Simulation::split_spheres(int team) {
+  const std::ptrdiff_t nr = std::ptrdiff_t(p_.n_real);
+  std::vector<double> w(std::size_t(team), 1.0);
+  if (params.thread_weights.size() == std::size_t(team)) {
+    w = params.thread_weights;
+  } else if (params.balance_threads && team > 1 && halo_team_ == team && busy_steps_ >= 10) {
+    // The shares the threads had since the last split, and their time in the force pass.
+    const std::size_t nt = std::size_t(team);
+    std::vector<double> count(nt), busy(nt);
+    for (int t = 0; t < team; ++t) {
+      const auto [a, b] = partition_.of(nr, t, team);
+      count[std::size_t(t)] = double(b - a);
+      busy[std::size_t(t)] = thread_busy_[std::size_t(t) * kPad];
+    }
+    w = balanced_weights(count, busy, 0.5);
+  } else if (halo_team_ == team) {
+    const auto f = partition_.fractions();  // keep the split (few steps measured)
+    if (f.size() == std::size_t(team)) w = f;
+  }
+  partition_.set(nr, w);
+  thread_busy_.assign(std::size_t(team) * kPad, 0.0);
+  busy_steps_ = 0;
 }
 
 void Simulation::build_gather_schedule(int team) {
@@ -459,7 +499,7 @@ void Simulation::build_gather_schedule(int team) {
   std::vector<std::int32_t> slot(static_cast<std::size_t>(nr));
   for (int t = 0; t < team; ++t) {
     // (Plain variables: clang before 16 cannot capture a structured binding.)
-    const auto share = share_of(nr, t, team);
+    const auto share = partition_.of(nr, t, team);
     const std::ptrdiff_t a = share.first, b = share.second;
     const std::int32_t tiles = std::int32_t((b - a + tile - 1) / tile);
     const std::int32_t deferred = tiles;  // the slot after the tiles
@@ -537,7 +577,7 @@ void Simulation::refresh_ghosts() {
   // The ghosts of the calling thread's share of the spheres: ghosts are listed by owner, so
   // they are one range. Vectorised: the rotations' entries are gathered per ghost from the
   // image table (Eigen's column-major 3 x 3 blocks, r(i, j) at 3 j + i).
-  const auto [a, b] = static_share(static_cast<std::ptrdiff_t>(p_.n_real));
+  const auto [a, b] = partition_.mine(std::ptrdiff_t(p_.n_real));
   const std::ptrdiff_t nr = static_cast<std::ptrdiff_t>(p_.n_real);
   const double* __restrict rot = ghosts_->images().rotation.front().data();
   const std::int32_t* __restrict owner = p_.ghost_owner.data();

@@ -203,6 +203,10 @@ void Simulation::forces_in_region() {
   // them. The wall totals and the gather read every thread's contacts: one barrier before.
   // Tiled, the walls come first, so that the tiles' gathers can add them, and only the
   // spheres with another thread's pairs are gathered after the barrier.
+  // Each thread's time in the loops, its wait at the barrier left out, for split_spheres.
+  const bool timed = halo_team_ > 1 && params.balance_threads;
+  // From the region's start on the master, so that a thread that starts late counts it.
+  const double t0 = region_start_;
   if (tiled_) {
     if (!walls.empty()) {
       wall_forces();
@@ -218,6 +222,7 @@ void Simulation::forces_in_region() {
       mark_phase(Phase::Walls);
     }
   }
+  const double t1 = timed ? omp_get_wtime() : 0.0;
   sync();
   if (!walls.empty()) {
     wall_totals();  // one thread per wall, no barrier: only the step hooks read the totals
@@ -229,6 +234,11 @@ void Simulation::forces_in_region() {
   else
     gather_forces();
   mark_phase(Phase::Gather);
+  if (timed) {
+    thread_busy_[std::size_t(omp_get_thread_num()) * kPad] += t1 - t0;
+#pragma omp master
+    ++busy_steps_;
+  }
 }
 
 void Simulation::ensure_thread_halo() {
@@ -264,6 +274,7 @@ void Simulation::run_phase(Phase ph) {
 void Simulation::compute_forces() {
   ensure_thread_halo();
   mark_ = PhaseTimers::clock::now();
+  region_start_ = omp_get_wtime();
 #pragma omp parallel num_threads(team_size())
   {
     refresh_halo();  // the kinematics may have changed since the last step
@@ -314,11 +325,15 @@ void Simulation::advance(bool close) {
   if (rebuilt) {
     ScopedPhase sp(timers_, Phase::Neighbour);
     rebuild();
+  } else if (split_due()) {
+    ScopedPhase sp(timers_, Phase::Neighbour);
+    build_thread_halo();  // a new split of the spheres, and the halo and schedule for it
   }
   // One parallel region for the forces, the force contributors (run by the master thread
   // while the others wait: they are serial code) and the closing half kick.
   std::exception_ptr failure;
   mark_ = PhaseTimers::clock::now();
+  region_start_ = omp_get_wtime();
 #pragma omp parallel num_threads(team_size())
   {
     // The gather and the half kick work on the same share of the spheres: no barrier between

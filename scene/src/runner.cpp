@@ -158,6 +158,10 @@ void write_summary(const std::string& path, const Scene& scene, const RunResult&
   std::fprintf(f, "  \"wall_seconds\": %.6f,\n", r.wall_seconds);
   std::fprintf(f, "  \"particle_steps_per_second\": %.6e,\n", r.particle_steps_per_second);
   std::fprintf(f, "  \"neighbour_rebuilds\": %llu,\n", (unsigned long long)sim.counters().rebuilds);
+  std::fprintf(f, "  \"thread_split\": [");
+  const std::vector<double> split = sim.thread_split();
+  for (std::size_t t = 0; t < split.size(); ++t) std::fprintf(f, "%s%.4f", t ? ", " : "", split[t]);
+  std::fprintf(f, "],\n");
   std::fprintf(f, "  \"contacts_per_particle\": %.6f,\n", r.contacts_per_particle);
   std::fprintf(f, "  \"mean_stress_pa\": %.6e,\n", r.mean_stress_pa);
   const std::size_t mem = sim.memory_bytes(), n = std::max<std::size_t>(1, sim.particles().size());
@@ -388,6 +392,12 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
         "contacts, neighbour list); peak resident %.1f MB\n",
         double(sim.memory_bytes()) / double(std::max<std::size_t>(1, sim.particles().size())),
         double(peak_rss_bytes()) / 1e6);
+    const std::vector<double> split = sim.thread_split();
+    if (split.size() > 1) {
+      std::fprintf(log, "spheres per thread (split by measured speed):");
+      for (const double f : split) std::fprintf(log, " %.1f%%", 100.0 * f);
+      std::fprintf(log, "\n");
+    }
   }
   if (out) {
     // Before the final frame, which a continuation would not have written; after the loop,

@@ -18,6 +18,7 @@
 #include "dem/material.hpp"
 #include "dem/pair_list.hpp"
 #include "dem/particles.hpp"
+#include "dem/partition.hpp"
 #include "dem/timer.hpp"
 #include "dem/vec3.hpp"
 #include "dem/wall.hpp"
@@ -91,6 +92,13 @@ struct SimulationParams {
   // (> 0).
   std::size_t tile_from_spheres = 32768;
   std::ptrdiff_t gather_tile_spheres = 2048;
+  // The split of the spheres among the threads, set at each neighbour rebuild: with
+  // balance_threads, each thread's share follows its measured speed in the force pass since
+  // the last rebuild (half the way each time), so that a thread on a slower or busier core
+  // gets fewer spheres; otherwise equal. thread_weights (one per thread of the team) fixes
+  // the shares instead, for tests and benchmarks. The results are the same for any split.
+  bool balance_threads = true;
+  std::vector<double> thread_weights;
 };
 
 struct RunCounters {
@@ -149,6 +157,8 @@ class Simulation {
   void run_phase(Phase p);
 
   // ---- state ----------------------------------------------------------------------------
+  /// The fraction of the spheres each thread works on (params.balance_threads).
+  std::vector<double> thread_split() const { return partition_.fractions(); }
   ParticleStore& particles() { return p_; }
   const ParticleStore& particles() const { return p_; }
   const PairList& pairs() const { return pairs_; }
@@ -291,6 +301,15 @@ class Simulation {
   double max_disp2_ = 0.0;
   static constexpr int kPad = 8;  // one cache line per thread
   std::vector<double> thread_max_;
+  // The spheres' split among the threads (partition.hpp), and each thread's time in the
+  // force pass's loops (not at its barrier) over busy_steps_ steps since the last split.
+  Partition partition_;
+  std::vector<double> thread_busy_;
+  std::uint64_t busy_steps_ = 0;
+  double region_start_ = 0.0;    // omp_get_wtime() as the force pass's region starts
+  void split_spheres(int team);  // sets partition_ for a team (build_thread_halo)
+  static constexpr std::uint64_t kBalanceSteps = 200;  // steps measured before a new split
+  bool split_due() const;  // the threads' times in the force pass call for a new split
   PhaseTimers::clock::time_point mark_;
   std::vector<ContactCoef> coef_;      // per material pair, row-major
   CoefTable coef_table_;               // the same as a struct of arrays, for the pair loop
