@@ -1,7 +1,7 @@
 // The per-step hot loops: sphere–sphere pair kernel, the gather, walls, integration.
 // Each runs inside one of the two parallel regions that Simulation::step opens (a fork/join
 // costs several microseconds on these cores, a barrier about one). Each thread works on its
-// static share of the spheres (partition.hpp) and on the pairs, wall candidates and ghosts of
+// share of the spheres (dem/partition.hpp) and on the pairs, wall candidates and ghosts of
 // those spheres; a barrier is placed only where a loop reads what other threads wrote.
 #include <omp.h>
 
