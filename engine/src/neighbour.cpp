@@ -448,7 +448,8 @@ bool Simulation::split_due() const {
       busy_steps_ < kBalanceSteps)
     return false;
   // Rebalanced between rebuilds only when a thread's time in the force pass is 2% above the
-  // mean: a new split rebuilds the thread halo (a few hundred microseconds at 4k spheres).
+  // mean: a new split rebuilds the thread halo (at 4k spheres, 0.1 ns per sphere-step more
+  // neighbour time in all, docs/performance.md).
   double sum = 0.0, top = 0.0;
   for (int t = 0; t < halo_team_; ++t) {
     const double b = thread_busy_[std::size_t(t) * kPad];

@@ -92,11 +92,12 @@ struct SimulationParams {
   // (> 0).
   std::size_t tile_from_spheres = 32768;
   std::ptrdiff_t gather_tile_spheres = 2048;
-  // The split of the spheres among the threads, set at each neighbour rebuild: with
-  // balance_threads, each thread's share follows its measured speed in the force pass since
-  // the last rebuild (half the way each time), so that a thread on a slower or busier core
-  // gets fewer spheres; otherwise equal. thread_weights (one per thread of the team) fixes
-  // the shares instead, for tests and benchmarks. The results are the same for any split.
+  // The split of the spheres among the threads, set with the thread halo (at each neighbour
+  // rebuild, and between rebuilds when a thread's time is 2% above the mean over 200 steps):
+  // with balance_threads, each thread's share moves half the way to its measured speed in
+  // the pair and wall loops, so that a thread on a slower or busier core gets fewer spheres;
+  // otherwise equal. thread_weights, when it has one weight per thread of the team, fixes
+  // the shares instead (tests, benchmarks). The results are the same for any split.
   bool balance_threads = true;
   std::vector<double> thread_weights;
 };
@@ -342,9 +343,6 @@ class Simulation {
   friend void pair_kernel_impl(Simulation&, std::ptrdiff_t, std::ptrdiff_t);
   template <bool F, bool R, bool D>
   friend void wall_kernel_impl(Simulation&);
-  template <bool F, bool R, bool D>
-  friend void wall_loop(const ParticleStore&, WallContactList&, const PlanarWall&, std::int32_t,
-                        std::int32_t, const CoefTable&, double);
   using WallKernel = void (*)(Simulation&);
   WallKernel wall_kernel_ = nullptr;
 };
