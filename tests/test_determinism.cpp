@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <cstring>
+#include <numeric>
 
 #include "dem/simulation.hpp"
 #include "test_support.hpp"
@@ -34,6 +35,13 @@ std::vector<double> run_state(int threads, std::uint64_t chunk = 1500, double da
     for (int k = 0; k < 1500; ++k) s.step();
   else
     for (std::uint64_t k = 0; k < 1500; k += chunk) s.run(std::min<std::uint64_t>(chunk, 1500 - k));
+  if (!weights.empty()) {  // the split asked for is the one the run used
+    const std::vector<double> split = s.thread_split();
+    EXPECT_EQ(split.size(), weights.size());
+    const double sum = std::accumulate(weights.begin(), weights.end(), 0.0);
+    for (std::size_t t = 0; t < split.size() && t < weights.size(); ++t)
+      EXPECT_NEAR(split[t], weights[t] / sum, 0.01) << "thread " << t;
+  }
   const auto& p = s.particles();
   std::vector<double> out;
   for (const auto* a :

@@ -542,8 +542,8 @@ double kick_range(ParticleStore& p, const SimulationParams& params, std::ptrdiff
     const bool moves = im > 0.0, on_axis = flags[q] & kOnAxis;
     double u0 = vx[q], u1 = vy[q], u2 = vz[q], s0 = wx[q], s1 = wy[q], s2 = wz[q];
     // The half kicks of (u, s) by this step's force and torque: with Close, the step
-    // before's closing one, then this step's opening one. (A loop, not a lambda: GCC does
-    // not vectorise the outer loop over a lambda that captures its locals.)
+    // before's closing one, then this step's opening one. (A loop, not a lambda over the
+    // loop's locals: that version's pass took twice as long at 4k, docs/performance.md.)
     for (int pass = Close ? 0 : 1; pass < 2; ++pass) {
       double f0 = fx[q], f1 = fy[q], f2 = fz[q];
       double t0 = tx[q], t1 = ty[q], t2 = tz[q];

@@ -8,12 +8,16 @@
 
 namespace dem {
 
-std::pair<std::ptrdiff_t, std::ptrdiff_t> share_of(std::ptrdiff_t n, int thread, int team) {
+namespace {
+
+std::pair<std::ptrdiff_t, std::ptrdiff_t> equal_share(std::ptrdiff_t n, int thread, int team) {
   const std::ptrdiff_t t = thread, T = team;
   const std::ptrdiff_t q = n / T, r = n % T;
   const std::ptrdiff_t begin = t * q + std::min(t, r);
   return {begin, begin + q + (t < r ? 1 : 0)};
 }
+
+}  // namespace
 
 void Partition::set(std::ptrdiff_t n, const std::vector<double>& weights) {
   const std::ptrdiff_t T = std::ptrdiff_t(weights.size());
@@ -32,7 +36,7 @@ void Partition::set(std::ptrdiff_t n, const std::vector<double>& weights) {
 }
 
 std::pair<std::ptrdiff_t, std::ptrdiff_t> Partition::of(std::ptrdiff_t n, int t, int T) const {
-  if (n != n_ || std::size_t(T) + 1 != begin_.size()) return share_of(n, t, T);
+  if (n != n_ || std::size_t(T) + 1 != begin_.size()) return equal_share(n, t, T);
   return {begin_[std::size_t(t)], begin_[std::size_t(t) + 1]};
 }
 

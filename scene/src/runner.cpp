@@ -394,7 +394,7 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
         double(peak_rss_bytes()) / 1e6);
     const std::vector<double> split = sim.thread_split();
     if (split.size() > 1) {
-      std::fprintf(log, "spheres per thread (split by measured speed):");
+      std::fprintf(log, "spheres per thread at the end:");
       for (const double f : split) std::fprintf(log, " %.1f%%", 100.0 * f);
       std::fprintf(log, "\n");
     }

@@ -10,13 +10,10 @@
 
 namespace dem {
 
-/// Share [a, b) of thread t in a team of T of n items: as `omp for schedule(static)`
-/// without a chunk, the first n % T threads get one more.
-std::pair<std::ptrdiff_t, std::ptrdiff_t> share_of(std::ptrdiff_t n, int t, int T);
-
-/// The split of n spheres among a team, set at each neighbour rebuild (build_thread_halo).
-/// Equal unless set otherwise; for another n or team than it was set for (a loop run before
-/// the rebuild that follows a change), the equal split.
+/// The split of n spheres among a team, set with the thread halo (build_thread_halo).
+/// Equal unless set otherwise; for another n or team than it was set for (outside a
+/// parallel region, or a loop run before the rebuild that follows a change), the equal split
+/// of `omp for schedule(static)` without a chunk (the first n % T threads get one more).
 class Partition {
  public:
   /// Shares in proportion to `weights` (one per thread, > 0), at least one sphere each
