@@ -173,45 +173,45 @@ TEST(KernelVariants, OneMaterialKernelMatchesTheTableReads) {
 
 namespace {
 
-// The same run with the force pass in tiles of `tile` spheres (0: untiled), at `threads`
-// threads.
+// The same run at `threads` threads, the spheres split by `weights` (empty: equal shares).
 template <class Setup>
-std::vector<double> run_tiled(Setup setup, std::ptrdiff_t tile, int threads, int steps) {
+std::vector<double> run_team(Setup setup, int threads, const std::vector<double>& weights,
+                             int steps) {
   omp_set_num_threads(threads);
   Simulation s;
   setup(s);
-  if (tile > 0) s.params.gather_tile_spheres = tile;
-  s.params.tile_from_spheres = tile > 0 ? 0 : std::size_t(1) << 40;  // tile 0: untiled
   s.params.min_particles_per_thread = 1;
+  s.params.thread_weights = weights;
   s.initialise();
   s.run(steps);
-  EXPECT_EQ(s.force_pass_tiled(), tile > 0) << "tile " << tile;
   omp_set_num_threads(omp_get_num_procs());
   return state_and_wall_bits(s);
 }
 
 template <class Setup>
-void expect_tiles_change_nothing(Setup setup, std::ptrdiff_t small, int steps) {
-  const auto whole = run_tiled(setup, 0, 1, steps);  // the untiled pass, 1 thread
-  for (int threads : {1, 2, 3})
-    for (std::ptrdiff_t tile : {small, 3 * small + 1, std::ptrdiff_t(1) << 40}) {
-      const auto tiled = run_tiled(setup, tile, threads, steps);
-      ASSERT_EQ(tiled.size(), whole.size());
-      EXPECT_EQ(std::memcmp(tiled.data(), whole.data(), whole.size() * sizeof(double)), 0)
-          << "tile " << tile << ", " << threads << " threads";
-    }
+void expect_teams_change_nothing(Setup setup, int steps) {
+  const auto one = run_team(setup, 1, {}, steps);
+  const std::vector<std::pair<int, std::vector<double>>> teams = {
+      {2, {}}, {2, {0.8, 0.2}}, {3, {}}, {3, {0.2, 0.5, 0.3}}};
+  for (const auto& [threads, weights] : teams) {
+    const auto other = run_team(setup, threads, weights, steps);
+    ASSERT_EQ(other.size(), one.size());
+    EXPECT_EQ(std::memcmp(other.data(), one.data(), one.size() * sizeof(double)), 0)
+        << threads << " threads, " << weights.size() << " weights";
+  }
 }
 
 }  // namespace
 
-// The tiled force pass (pair loop and gather interleaved, SimulationParams::
-// gather_tile_spheres) gives the bits of the untiled pass (the whole pair loop, then the whole
-// gather) at 1 thread, for any tile (one tile per thread included) and thread count: in a box
-// of walls, and in a periodic wedge (ghosts, a sphere on the axis).
-TEST(KernelVariants, TiledForcePassChangesNoResult) {
-  expect_tiles_change_nothing([](Simulation& s) { boxed_cloud(s, 0.3, 0.5, 12, 0.002, 0.003, 4); },
-                              64, 300);
-  expect_tiles_change_nothing(
+// The pair loop adds a reaction itself only on an earlier sphere of its own thread; the
+// gather adds the others (a ghost's, another thread's, and from a sphere on the axis, which
+// comes first in its pairs whatever its index). Every team and split of the spheres must give
+// the bits of one thread: in a box of walls, and in a periodic wedge (ghosts, spheres on the
+// axis).
+TEST(KernelVariants, ReactionsAddUpTheSameForAnyTeam) {
+  expect_teams_change_nothing([](Simulation& s) { boxed_cloud(s, 0.3, 0.5, 12, 0.002, 0.003, 4); },
+                              300);
+  expect_teams_change_nothing(
       [](Simulation& s) {
         const auto m = dem::test::add_material(s, "soft", 5e7, 0.3, 2500);
         s.materials.set_default(0.3, 0.8);
@@ -224,23 +224,5 @@ TEST(KernelVariants, TiledForcePassChangesNoResult) {
         s.set_ghost_source(std::move(wedge));
         s.walls = {dem::test::floor_wall(m, 0.0)};
       },
-      8, 400);
-}
-
-TEST(KernelVariants, TileOfNoSpheresIsRefused) {
-  Simulation s;
-  boxed_cloud(s, 0.3, 0.5, 4, 0.002, 0.003, 4);
-  s.params.gather_tile_spheres = 0;
-  EXPECT_THROW(s.initialise(), std::invalid_argument);
-}
-
-// Below tile_from_spheres (32,768 by default) the force pass runs untiled; from it, in tiles.
-TEST(KernelVariants, TilesFromTheThresholdOn) {
-  for (const std::size_t from : {std::size_t(32768), std::size_t(512)}) {
-    Simulation s;
-    boxed_cloud(s, 0.3, 0.5, 8, 0.002, 0.003, 4);  // 512 spheres
-    if (from != 32768) s.params.tile_from_spheres = from;
-    s.initialise();
-    EXPECT_EQ(s.force_pass_tiled(), from <= s.particles().total()) << "from " << from;
-  }
+      400);
 }

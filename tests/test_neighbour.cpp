@@ -94,22 +94,82 @@ TEST(Neighbour, HistorySurvivesRebuildsAndReordering) {
   }
   EXPECT_EQ(a.counters().rebuilds, 1u);
   EXPECT_GT(b.counters().rebuilds, 55u);
+  // Each spring as seen from the sphere of lower id (a pair is listed from the sphere of
+  // higher index, which a reorder may change: the spring then changes sign).
+  auto spring = [](const Simulation& s, std::size_t k, IdPair* id) -> Vec3 {
+    const auto& p = s.particles();
+    const std::uint64_t a = p.id[s.pairs().i[k]], b = p.id[s.pairs().j[k]];
+    *id = key(a, b);
+    return (a < b ? 1.0 : -1.0) * Vec3(s.pairs().sx[k], s.pairs().sy[k], s.pairs().sz[k]);
+  };
   std::map<IdPair, Vec3> springs_a;
-  const auto& pa = a.particles();
-  for (std::size_t k = 0; k < a.pairs().size(); ++k)
-    springs_a[{pa.id[a.pairs().i[k]], pa.id[a.pairs().j[k]]}] =
-        Vec3(a.pairs().sx[k], a.pairs().sy[k], a.pairs().sz[k]);
-  const auto& pb = b.particles();
-  int compared = 0;
+  for (std::size_t k = 0; k < a.pairs().size(); ++k) {
+    IdPair id;
+    const Vec3 sa = spring(a, k, &id);
+    springs_a[id] = sa;
+  }
+  int compared = 0, higher_first = 0;
   for (std::size_t k = 0; k < b.pairs().size(); ++k) {
-    const Vec3 sb(b.pairs().sx[k], b.pairs().sy[k], b.pairs().sz[k]);
+    IdPair id;
+    const Vec3 sb = spring(b, k, &id);
     if (sb.norm() == 0) continue;
-    const IdPair id{pb.id[b.pairs().i[k]], pb.id[b.pairs().j[k]]};
+    higher_first += b.particles().id[b.pairs().i[k]] == id.second;
     ASSERT_TRUE(springs_a.count(id));
     EXPECT_NEAR((springs_a[id] - sb).norm(), 0.0, 1e-6 * sb.norm());
     ++compared;
   }
   EXPECT_GT(compared, 50);
+  // Listed from the sphere of higher id: their springs pass through the key with their sign
+  // changed at every rebuild, and back.
+  EXPECT_GT(higher_first, compared / 2);
+}
+
+// A pair's force is computed from the sphere of higher index. Two spheres pressed together
+// and sheared, listed in either order (reorder_every = 0) and rebuilt every step (the spring
+// passes through the history's key, seen from the sphere of lower id, each time): the same
+// trajectory bit for bit, which holds only if the contact law is exactly antisymmetric and the
+// spring changes sign with the pair's orientation.
+TEST(Neighbour, EitherOrderOfAPairGivesTheSameBits) {
+  auto run = [](bool swapped) {
+    Simulation s;
+    const auto m = dem::test::add_material(s, "soft", 5e7, 0.3, 2500);
+    s.materials.set_default(0.4, 0.7);
+    const Vec3 xa(0, 0, 0), xb(0.0019, 0.0004, 0.0002);
+    const Vec3 va(0.05, -0.02, 0.01), vb(-0.04, 0.03, 0.0);
+    const Vec3 wa(3, -1, 2), wb(-2, 4, 1);
+    if (swapped) {
+      s.add_particle(1, xb, 0.0011, m, vb, wb);
+      s.add_particle(0, xa, 0.001, m, va, wa);
+    } else {
+      s.add_particle(0, xa, 0.001, m, va, wa);
+      s.add_particle(1, xb, 0.0011, m, vb, wb);
+    }
+    s.params.dt = 1e-7;
+    s.params.skin = 0.0005;
+    s.params.reorder_every = 0;
+    s.initialise();
+    double largest = 0.0;  // the largest tangential force on sphere 0
+    for (int step = 0; step < 2000; ++step) {
+      s.request_rebuild();
+      s.step();
+      const auto& p = s.particles();
+      const std::size_t q = p.id[0] == 0 ? 0 : 1;
+      largest = std::max(largest, std::hypot(p.fy[q], p.fz[q]));
+    }
+    EXPECT_GT(largest, 0.0);
+    EXPECT_GT(s.counters().rebuilds, 1999u);
+    const auto& p = s.particles();
+    std::vector<double> bits;
+    for (std::uint64_t id : {0u, 1u}) {
+      const std::size_t q = p.id[0] == id ? 0 : 1;
+      for (const auto* a : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.fx,
+                            &p.fy, &p.fz, &p.tx, &p.ty, &p.tz})
+        bits.push_back((*a)[q]);
+    }
+    return bits;
+  };
+  const auto one = run(false), other = run(true);
+  for (std::size_t v = 0; v < one.size(); ++v) EXPECT_EQ(one[v], other[v]) << "value " << v;
 }
 
 namespace {
@@ -212,11 +272,13 @@ TEST(Neighbour, ThreadHaloCopiesWhatTheOtherThreadWrites) {
   EXPECT_EQ(checkpoint_bytes(1, 300), checkpoint_bytes(2, 300));
 }
 
-// The pair loop sums each sphere's i side block by block (engine/src/kernels.cpp) and the
-// gather adds the j side: the force must be the plain sum over the sphere's pairs in pair
-// order (bit for bit), the torque the sum of the per-pair torques (the i side's recomputed
-// from the stored j side: t_i = (arm_i / arm_j) t_j), with one and two threads, on enough
-// pairs that spheres straddle the 512-pair blocks at different places for each team.
+// The pair loop sums each sphere's i side block by block and adds the reaction on an earlier
+// sphere of its thread; the gather adds the other reactions (engine/src/kernels.cpp). The
+// force must be the plain sum in the order of pair_list.hpp, bit for bit: the sphere's own
+// pairs, then those of the later spheres, then those of the earlier ones, each in pair
+// order. The torque must be the sum of the per-pair torques, -arm (n x F) on each side,
+// with one and two threads, on enough pairs that spheres straddle the 512-pair blocks at
+// different places for each team.
 TEST(Neighbour, ForcesAreEachSpheresPairsSummedInPairOrder) {
   for (int threads : {1, 2}) {
     if (threads > omp_get_num_procs()) continue;
@@ -233,25 +295,37 @@ TEST(Neighbour, ForcesAreEachSpheresPairsSummedInPairOrder) {
     const PairList& pl = s.pairs();
     ASSERT_EQ(p.n_ghost, 0u);
     ASSERT_GT(pl.size(), 4u * 512u);
-    const std::size_t nr = p.n_real;
+    const std::size_t nr = p.n_real, np = pl.size();
+    // The pairs of each sphere as the second one, in pair order.
+    std::vector<std::vector<std::size_t>> as_j(nr);
+    for (std::size_t k = 0; k < np; ++k) as_j[pl.j[k]].push_back(k);
     double torque_seen = 0.0;
     for (std::size_t q = 0; q < nr; ++q) {
       double f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
-      auto arm = [&](std::size_t k, std::size_t a) {
+      // The torque of pair k on either sphere a: -arm_a (n x F), n = (x_i - x_j) / r and F
+      // the force on i (n x F = n x F_t, to rounding).
+      auto add_torque = [&](std::size_t k, std::size_t a) {
         const std::size_t i = pl.i[k], j = pl.j[k];
-        const double r = std::hypot(p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]);
-        return p.radius[a] - 0.5 * (p.radius[i] + p.radius[j] - r);
+        const double l[3] = {p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]};
+        const double r = std::hypot(l[0], l[1], l[2]);
+        const double n[3] = {l[0] / r, l[1] / r, l[2] / r};
+        const double arm = p.radius[a] - 0.5 * (p.radius[i] + p.radius[j] - r);
+        const double F[3] = {pl.fx[k], pl.fy[k], pl.fz[k]};
+        t[0] -= arm * (n[1] * F[2] - n[2] * F[1]);
+        t[1] -= arm * (n[2] * F[0] - n[0] * F[2]);
+        t[2] -= arm * (n[0] * F[1] - n[1] * F[0]);
       };
       for (std::int32_t k = pl.i_begin[q]; k < pl.i_begin[q + 1]; ++k) {
+        EXPECT_LT(pl.j[k], pl.i[k]) << "pair " << k << ": not ordered by index";
         f[0] += pl.fx[k], f[1] += pl.fy[k], f[2] += pl.fz[k];
-        const double ratio = arm(k, pl.i[k]) / arm(k, pl.j[k]);
-        t[0] += ratio * pl.tjx[k], t[1] += ratio * pl.tjy[k], t[2] += ratio * pl.tjz[k];
+        add_torque(std::size_t(k), q);
       }
-      for (std::int32_t m2 = pl.j_begin[q]; m2 < pl.j_begin[q + 1]; ++m2) {
-        const std::int32_t k = pl.j_index[m2];
-        f[0] -= pl.fx[k], f[1] -= pl.fy[k], f[2] -= pl.fz[k];
-        t[0] += pl.tjx[k], t[1] += pl.tjy[k], t[2] += pl.tjz[k];
-      }
+      for (int later = 1; later >= 0; --later)
+        for (std::size_t k : as_j[q]) {
+          if ((std::size_t(pl.i[k]) > q) != bool(later)) continue;
+          f[0] -= pl.fx[k], f[1] -= pl.fy[k], f[2] -= pl.fz[k];
+          add_torque(k, q);
+        }
       ASSERT_EQ(p.fx[q], f[0]) << "sphere " << q << ", " << threads << " threads";
       ASSERT_EQ(p.fy[q], f[1]) << "sphere " << q;
       ASSERT_EQ(p.fz[q], f[2]) << "sphere " << q;

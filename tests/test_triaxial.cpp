@@ -154,7 +154,10 @@ TEST(Triaxial, SmallQuadrantEndToEnd) {
   fs::remove_all(dir);
   fs::create_directories(dir);
 
-  const specimen::GenerateSpec g = small_spec(false, 0.64, 0.01);
+  // e = 0.62: a specimen this small (278 spheres) that is looser scatters about zero volume
+  // change at 8% strain. Over seeds 1-7 at e = 0.64, 5 (and after the pair loop's new sum
+  // order of 18 December 2026, 4) ended dilated; at 0.62, 6 of 7 did, this seed (7) by 1.2%.
+  const specimen::GenerateSpec g = small_spec(false, 0.62, 0.01);
   const specimen::GenerateResult spec = specimen::generate(g, nullptr);
   ASSERT_TRUE(spec.reached) << spec.void_ratio;
   specimen::write_specimen((dir / "specimen.xyzr").string(), g, spec);

@@ -54,7 +54,7 @@ constexpr std::ptrdiff_t kPairBlock = 512;
 // bits as reading them per pair), and the loop reads no radius or mass.
 template <bool F, bool R, bool D, bool Multi, bool Uniform>
 void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, std::int32_t one,
-               const UniformSpheres& u, bool prefetch_far, std::ptrdiff_t own_a,
+               const UniformSpheres& u, bool prefetch_far, bool keep_all, std::ptrdiff_t own_a,
                std::ptrdiff_t own_b) {
   const SphereArrays a(p);
   const double u_r = u.radius, u_sum = u_r + u_r, u_r_star = u_r * u_r / (u_r + u_r);
@@ -69,9 +69,17 @@ void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, st
   double* __restrict fy = pl.fy.data();
   double* __restrict fz = pl.fz.data();
   alignas(64) double tix[kPairBlock], tiy[kPairBlock], tiz[kPairBlock];  // block-relative
+  alignas(64) double tbx[kPairBlock], tby[kPairBlock], tbz[kPairBlock];  // torque on j
+  alignas(64) double fbx[kPairBlock], fby[kPairBlock], fbz[kPairBlock];  // force on i
   double* __restrict tjx = pl.tjx.data();
   double* __restrict tjy = pl.tjy.data();
   double* __restrict tjz = pl.tjz.data();
+  double* __restrict pfx = p.fx.data();
+  double* __restrict pfy = p.fy.data();
+  double* __restrict pfz = p.fz.data();
+  double* __restrict ptx = p.tx.data();
+  double* __restrict pty = p.ty.data();
+  double* __restrict ptz = p.tz.data();
   const std::uint32_t nmat = t.nmat;
   const double* __restrict ckn = t.kn.data();
   const double* __restrict ckt = t.kt.data();
@@ -88,9 +96,9 @@ void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, st
   // The i-side sums in progress: sphere q, whose block [ib[q], ib[q + 1]) is summed up to k.
   std::ptrdiff_t q = own_a;
   double s_f[3] = {0, 0, 0}, s_t[3] = {0, 0, 0};
-  auto finish = [&] {  // q's sums are complete: store them and start q + 1
-    p.fx[q] = s_f[0], p.fy[q] = s_f[1], p.fz[q] = s_f[2];
-    p.tx[q] = s_t[0], p.ty[q] = s_t[1], p.tz[q] = s_t[2];
+  auto finish = [&] {  // q's i side is complete: store it and start q + 1
+    pfx[q] = s_f[0], pfy[q] = s_f[1], pfz[q] = s_f[2];
+    ptx[q] = s_t[0], pty[q] = s_t[1], ptz[q] = s_t[2];
     s_f[0] = s_f[1] = s_f[2] = s_t[0] = s_t[1] = s_t[2] = 0.0;
     ++q;
   };
@@ -132,9 +140,9 @@ void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, st
       const ContactForce f = hertz_mindlin<F, R, D>(nx, ny, nz, delta, a.vx[i] - a.vx[j],
                                                     a.vy[i] - a.vy[j], a.vz[i] - a.vz[j], wrx, wry,
                                                     wrz, r_star, m_star, c, dt, s0, s1, s2);
-      fx[k] = f.fx;
-      fy[k] = f.fy;
-      fz[k] = f.fz;
+      fbx[k - k0] = f.fx;
+      fby[k - k0] = f.fy;
+      fbz[k - k0] = f.fz;
       if constexpr (F) {
         sx[k] = s0;
         sy[k] = s1;
@@ -148,9 +156,9 @@ void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, st
         tix[k - k0] = -arm_i * cx;
         tiy[k - k0] = -arm_i * cy;
         tiz[k - k0] = -arm_i * cz;
-        tjx[k] = -arm_j * cx;
-        tjy[k] = -arm_j * cy;
-        tjz[k] = -arm_j * cz;
+        tbx[k - k0] = -arm_j * cx;
+        tby[k - k0] = -arm_j * cy;
+        tbz[k - k0] = -arm_j * cz;
       }
     }
     // Large scenes: the next block's far j (more than kFar spheres from i along the curve,
@@ -171,15 +179,42 @@ void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, st
       while (ib[q + 1] <= k) finish();
       const std::ptrdiff_t k_stop = std::min<std::ptrdiff_t>(ib[q + 1], k1);
       for (; k < k_stop; ++k) {
-        s_f[0] += fx[k];
-        s_f[1] += fy[k];
-        s_f[2] += fz[k];
+        s_f[0] += fbx[k - k0];
+        s_f[1] += fby[k - k0];
+        s_f[2] += fbz[k - k0];
         if constexpr (F && R) {
           s_t[0] += tix[k - k0];
           s_t[1] += tiy[k - k0];
           s_t[2] += tiz[k - k0];
         }
       }
+    }
+    // The reactions on j, in pair order: added here when j is an earlier sphere of this
+    // thread (whose i side is stored by now: every sphere before the block's last i is
+    // finished above), otherwise left to the gather (PairList::j_index, build_j_side), which
+    // reads the pair's force and j-torque. A crossing j is read at its halo copy, an index
+    // past every sphere's. The other pairs' forces are stored only with keep_all.
+    for (std::ptrdiff_t k = k0; k < k1; ++k) {
+      const std::int32_t j = pj[k];
+      const double gx = fbx[k - k0], gy = fby[k - k0], gz = fbz[k - k0];
+      if (j < pi[k]) {
+        pfx[j] -= gx;
+        pfy[j] -= gy;
+        pfz[j] -= gz;
+        if constexpr (F && R) {
+          ptx[j] += tbx[k - k0];
+          pty[j] += tby[k - k0];
+          ptz[j] += tbz[k - k0];
+        }
+        if (!keep_all) continue;
+      } else if constexpr (F && R) {
+        tjx[k] = tbx[k - k0];
+        tjy[k] = tby[k - k0];
+        tjz[k] = tbz[k - k0];
+      }
+      fx[k] = gx;
+      fy[k] = gy;
+      fz[k] = gz;
     }
   }
   while (q < own_b) finish();  // the last sphere with pairs, and those after it without
@@ -189,7 +224,8 @@ template <bool F, bool R, bool D>
 void pair_kernel_impl(Simulation& s, std::ptrdiff_t a, std::ptrdiff_t b) {
   auto run = [&]<bool Multi, bool Uniform>() {
     pair_loop<F, R, D, Multi, Uniform>(s.p_, s.pairs_, s.params.dt, s.coef_table_,
-                                       s.sphere_material_, s.uniform_, s.prefetch_far_, a, b);
+                                       s.sphere_material_, s.uniform_, s.prefetch_far_,
+                                       s.keep_pair_forces_, a, b);
   };
   const bool multi = s.sphere_material_ < 0, uniform = s.uniform_.on;
   if (multi)
@@ -329,20 +365,6 @@ void Simulation::pair_forces() {
   pair_kernel_(*this, a, b);
 }
 
-void Simulation::pair_and_gather_tiles() {
-  const auto [a, b] = partition_.mine(std::ptrdiff_t(p_.n_real));
-  const int t = omp_get_thread_num();
-  std::int32_t s = sched_first_[t];
-  for (std::ptrdiff_t q0 = a; q0 < b; q0 += sched_tile_, ++s) {
-    pair_kernel_(*this, q0, std::min(q0 + sched_tile_, b));
-    mark_phase(Phase::Contact);
-    gather_slot(s, false);
-    mark_phase(Phase::Gather);
-  }
-  export_forces();
-  mark_phase(Phase::Contact);
-}
-
 void Simulation::wall_forces() {
   wall_kernel_(*this);
 }
@@ -372,28 +394,20 @@ void Simulation::wall_totals() {
   }
 }
 
+// The reactions the pair loop left (PairList::j_index: a ghost's, a sphere's from an earlier
+// sphere on the axis, or from another thread's), the ghosts' totals and the walls, added to
+// the sums the pair loop stored, for the calling thread's share of the spheres: first their
+// ghosts' totals, then the spheres. Each sphere's sum is in the order of pair_list.hpp.
 void Simulation::gather_forces() {
-  // (Plain variables: clang before 16 cannot capture a structured binding.)
-  const auto share = partition_.mine(std::ptrdiff_t(p_.n_real));
-  const std::ptrdiff_t a = share.first;
-  gather_spheres([a](std::ptrdiff_t m) { return a + m; }, share.second - a, prefetch_far_, true);
-}
-
-void Simulation::gather_slot(std::int32_t s, bool prefetch) {
-  const std::int32_t* list = sched_q_.data() + sched_begin_[s];
-  gather_spheres([list](std::ptrdiff_t m) { return list[m]; },
-                 sched_begin_[s + 1] - sched_begin_[s], prefetch, false);
-}
-
-template <class At>
-void Simulation::gather_spheres(At at, std::ptrdiff_t n, bool prefetch, bool contiguous) {
+  const auto [a, b] = partition_.mine(std::ptrdiff_t(p_.n_real));
   const std::ptrdiff_t nr = static_cast<std::ptrdiff_t>(p_.n_real);
   const PairList& pl = pairs_;
   const bool torques = features_.friction && features_.rotation;
-  // The j side reads a crossing pair's copy in the force tail (j_gather; the same values).
+  // A crossing pair's reaction is read from its copy in the force tail (j_gather).
   const std::int32_t* j_at = pl.j_gather.empty() ? pl.j_index.data() : pl.j_gather.data();
+  const std::int32_t* jb = pl.j_begin.data();
   auto j_side = [&](std::ptrdiff_t q, double* f, double* t) {
-    for (std::int32_t m = pl.j_begin[q]; m < pl.j_begin[q + 1]; ++m) {
+    for (std::int32_t m = jb[q]; m < jb[q + 1]; ++m) {
       const std::int32_t k = j_at[m];
       f[0] -= pl.fx[k];
       f[1] -= pl.fy[k];
@@ -405,12 +419,12 @@ void Simulation::gather_spheres(At at, std::ptrdiff_t n, bool prefetch, bool con
       }
     }
   };
-  // First the ghosts of these spheres, so that their sums below can add them.
-  const bool has_ghosts = p_.n_ghost > 0;
-  if (has_ghosts) {
+  // The ghosts are listed by owner: those of [a, b) are one range.
+  const std::ptrdiff_t g0 = nr + ghost_begin_[a], g1 = nr + ghost_begin_[b];
+  if (g1 > g0) {
     const ImageGroup& g = ghosts_->images();
     // Ghost totals, rotated back into the owner's frame: R(-k) f.
-    auto ghost_total = [&](std::ptrdiff_t q) {
+    for (std::ptrdiff_t q = g0; q < g1; ++q) {
       double f[3] = {0, 0, 0}, t[3] = {0, 0, 0};
       j_side(q, f, t);
       const Mat3& rb = g.rotation[g.inverse(p_.ghost_image[q - nr])];
@@ -420,58 +434,26 @@ void Simulation::gather_spheres(At at, std::ptrdiff_t n, bool prefetch, bool con
       p_.tx[q] = rb(0, 0) * t[0] + rb(0, 1) * t[1] + rb(0, 2) * t[2];
       p_.ty[q] = rb(1, 0) * t[0] + rb(1, 1) * t[1] + rb(1, 2) * t[2];
       p_.tz[q] = rb(2, 0) * t[0] + rb(2, 1) * t[1] + rb(2, 2) * t[2];
-    };
-    // Ghosts are listed by owner: for a run of spheres at(0) .. at(0) + n - 1 theirs are one
-    // range, visited without looking at the spheres that have none (most of them).
-    if (contiguous) {
-      if (n > 0)
-        for (std::ptrdiff_t q = nr + ghost_begin_[at(0)]; q < nr + ghost_begin_[at(0) + n]; ++q)
-          ghost_total(q);
-    } else {
-      for (std::ptrdiff_t m = 0; m < n; ++m) {
-        const std::ptrdiff_t o = at(m);
-        for (std::ptrdiff_t q = nr + ghost_begin_[o]; q < nr + ghost_begin_[o + 1]; ++q)
-          ghost_total(q);
-      }
     }
     mark_phase(Phase::Periodic);
   }
   const WallContactList& wc = wall_contacts_;
-  constexpr std::ptrdiff_t kAhead = 32;
-  for (std::ptrdiff_t m = 0; m < n; ++m) {
-    const std::ptrdiff_t q = at(m);
-    // With `prefetch` (large scenes, except in the tiles, where the pairs are still in the
-    // caches and it gained nothing): the j-side pairs of the sphere kAhead places on are
-    // prefetched (six lines each, non-temporal: with the default hint the next step's pair
-    // loop lost what the gather gained). Its pairs lie in the blocks of the spheres around it, a
-    // window of pair arrays past the caches, and each line's first read was a miss the hardware
-    // does not foresee (the indices come from j_at): 72-80 -> 52-57 ns of gather per sphere-step at
-    // 256k (docs/performance.md, 18 December 2026). A hint only: the same bits.
-    if (prefetch && m + kAhead < n) {
-      const std::ptrdiff_t qa = at(m + kAhead);
-      for (std::int32_t u = pl.j_begin[qa]; u < pl.j_begin[qa + 1]; ++u) {
-        const std::int32_t k = j_at[u];
-        for (const double* v : {pl.fx.data(), pl.fy.data(), pl.fz.data()})
-          __builtin_prefetch(v + k, 0, 0);
-        if (torques)
-          for (const double* v : {pl.tjx.data(), pl.tjy.data(), pl.tjz.data()})
-            __builtin_prefetch(v + k, 0, 0);
-      }
-    }
-    // The i side's sums, which the pair loop left in the sphere's force and torque.
+  const std::int32_t* gb = ghost_begin_.data();
+  const std::int32_t* wb = wc.p_begin.data();
+  for (std::ptrdiff_t q = a; q < b; ++q) {
+    // Most spheres have nothing left to add: their sums are final as the pair loop left them.
+    if (jb[q] == jb[q + 1] && gb[q] == gb[q + 1] && wb[q] == wb[q + 1]) continue;
     double f[3] = {p_.fx[q], p_.fy[q], p_.fz[q]}, t[3] = {p_.tx[q], p_.ty[q], p_.tz[q]};
     j_side(q, f, t);
-    if (has_ghosts) {
-      for (std::ptrdiff_t gq = nr + ghost_begin_[q]; gq < nr + ghost_begin_[q + 1]; ++gq) {
-        f[0] += p_.fx[gq];
-        f[1] += p_.fy[gq];
-        f[2] += p_.fz[gq];
-        t[0] += p_.tx[gq];
-        t[1] += p_.ty[gq];
-        t[2] += p_.tz[gq];
-      }
+    for (std::ptrdiff_t gq = nr + gb[q]; gq < nr + gb[q + 1]; ++gq) {
+      f[0] += p_.fx[gq];
+      f[1] += p_.fy[gq];
+      f[2] += p_.fz[gq];
+      t[0] += p_.tx[gq];
+      t[1] += p_.ty[gq];
+      t[2] += p_.tz[gq];
     }
-    for (std::int32_t u = wc.p_begin[q]; u < wc.p_begin[q + 1]; ++u) {
+    for (std::int32_t u = wb[q]; u < wb[q + 1]; ++u) {
       const std::int32_t c = wc.p_index[u];
       f[0] += wc.fx[c];
       f[1] += wc.fy[c];

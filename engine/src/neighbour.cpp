@@ -88,6 +88,54 @@ std::uint32_t spread10(std::uint32_t v) {
 
 }  // namespace
 
+bool Simulation::key_first(std::int32_t i, std::int32_t j) const {
+  const bool axis_i = p_.flags[i] & kOnAxis, axis_j = p_.flags[j] & kOnAxis;
+  if (axis_i != axis_j) return axis_i;
+  return p_.id[i] < p_.id[j];
+}
+
+// A pair whose second sphere must not feel the reaction:
+// - a sphere and its own image half way round (2k = n): the one contact of the full
+//   cylinder is already counted on the i side;
+// - a sphere on the axis and an image of a neighbour: the neighbour feels the axis sphere
+//   once, through the pair with its real self.
+bool Simulation::j_feels(std::int32_t i, std::int32_t j) const {
+  const std::size_t nr = p_.n_real;
+  if (std::size_t(j) < nr) return true;
+  if (p_.flags[i] & kOnAxis) return false;
+  const std::int32_t k = p_.ghost_image[j - nr];
+  return !(p_.ghost_owner[j - nr] == i && 2 * k == ghosts_->images().n);
+}
+
+void Simulation::build_j_side(int team) {
+  const std::size_t nr = p_.n_real, nt = p_.total(), np = pairs_.size();
+  const std::int32_t *pi = pairs_.i.data(), *pj = pairs_.j.data();
+  std::vector<std::int32_t> writer(nr);
+  for (int t = 0; t < team; ++t) {
+    const auto [a, b] = partition_.of(std::ptrdiff_t(nr), t, team);
+    std::fill(writer.begin() + a, writer.begin() + b, t);
+  }
+  // Listed: the pairs whose reaction the pair loop does not add itself (kernels.cpp): a
+  // ghost's, a sphere's from an earlier sphere (on the axis), or from another thread's.
+  auto listed = [&](std::size_t k) {
+    const std::int32_t i = pi[k], j = pj[k];
+    if (!j_feels(i, j)) return false;
+    return std::size_t(j) >= nr || j > i || writer[j] != writer[i];
+  };
+  pairs_.j_begin.assign(nt + 1, 0);
+  for (std::size_t k = 0; k < np; ++k)
+    if (listed(k)) ++pairs_.j_begin[pj[k] + 1];
+  for (std::size_t q = 0; q < nt; ++q) pairs_.j_begin[q + 1] += pairs_.j_begin[q];
+  pairs_.j_index.resize(pairs_.j_begin[nt]);
+  // Each sphere's order (pair_list.hpp): the later spheres' pairs in pair order, then the
+  // earlier ones' (a ghost's: all in pair order).
+  std::vector<std::int32_t> fill(pairs_.j_begin.begin(), pairs_.j_begin.end() - 1);
+  for (int later = 1; later >= 0; --later)
+    for (std::size_t k = 0; k < np; ++k)
+      if ((pi[k] > pj[k]) == bool(later) && listed(k))
+        pairs_.j_index[fill[pj[k]]++] = std::int32_t(k);
+}
+
 bool Simulation::need_rebuild(double max_disp2) const {
   if (rebuild_requested_) return true;
   const double half = 0.5 * params.skin;
@@ -119,14 +167,18 @@ void Simulation::rebuild() {
   std::vector<OldContact> old;
   for (std::size_t k = 0; k < pairs_.size(); ++k) {
     if (pairs_.sx[k] == 0.0 && pairs_.sy[k] == 0.0 && pairs_.sz[k] == 0.0) continue;
-    const std::int32_t i = pairs_.i[k], j = pairs_.j[k];
-    std::int32_t o = j, im = 0;
-    if (std::size_t(j) >= nr) {
-      o = p.ghost_owner[j - nr];
-      im = p.ghost_image[j - nr];
+    std::int32_t i = pairs_.i[k], o = pairs_.j[k], im = 0;
+    double sign = 1.0;
+    if (std::size_t(o) >= nr) {
+      im = p.ghost_image[o - nr];
+      o = p.ghost_owner[o - nr];
+    } else if (!key_first(i, o)) {
+      std::swap(i, o);  // the key's orientation: the spring seen from the other sphere
+      sign = -1.0;
     }
     if (img) im = img->compose(im, moved[i] - moved[o]);
-    OldContact c{{p.id[i], p.id[o], im}, pairs_.sx[k], pairs_.sy[k], pairs_.sz[k]};
+    OldContact c{
+        {p.id[i], p.id[o], im}, sign * pairs_.sx[k], sign * pairs_.sy[k], sign * pairs_.sz[k]};
     rotate(moved[i], c.sx, c.sy, c.sz);
     old.push_back(c);
   }
@@ -197,21 +249,10 @@ void Simulation::rebuild() {
   auto accept = [&](std::int32_t i, std::int32_t j) {
     const std::int32_t o = std::size_t(j) < nr ? j : p.ghost_owner[j - nr];
     const bool axis_i = p.flags[i] & kOnAxis, axis_o = p.flags[o] & kOnAxis;
-    if (axis_i != axis_o) return axis_i;  // the sphere on the axis comes first
-    if (std::size_t(j) < nr) return p.id[i] < p.id[j];
+    if (axis_i != axis_o) return axis_i;    // the sphere on the axis comes first
+    if (std::size_t(j) < nr) return i > j;  // the later sphere (pair_list.hpp)
     if (o == i) return img->canonical_self(p.ghost_image[j - nr]);
     return p.id[i] < p.id[o];
-  };
-  // A pair whose second sphere must not feel the reaction through the j-side gather:
-  // - a sphere and its own image half way round (2k = n): the one contact of the full
-  //   cylinder is already counted on the i side;
-  // - a sphere on the axis and an image of a neighbour: the neighbour feels the axis sphere
-  //   once, through the pair with its real self.
-  auto j_feels = [&](std::int32_t i, std::int32_t j) {
-    if (std::size_t(j) < nr) return true;
-    if (p.flags[i] & kOnAxis) return false;
-    const std::int32_t k = p.ghost_image[j - nr];
-    return !(p.ghost_owner[j - nr] == i && 2 * k == img->n);
   };
   auto for_each_neighbour = [&](std::int32_t i, auto&& fn) {
     const int cx = g.coord(p.x[i], 0), cy = g.coord(p.y[i], 1), cz = g.coord(p.z[i], 2);
@@ -275,29 +316,18 @@ void Simulation::rebuild() {
 #pragma omp parallel for num_threads(team_size()) schedule(static)
   for (std::ptrdiff_t k = 0; k < std::ptrdiff_t(np); ++k) {
     const std::int32_t i = pairs_.i[k], j = pairs_.j[k];
-    ContactKey key{p.id[i], p.id[j], 0};
-    if (std::size_t(j) >= nr) key.image = p.ghost_image[j - nr];
+    const bool ghost = std::size_t(j) >= nr, flip = !ghost && !key_first(i, j);
+    ContactKey key{p.id[flip ? j : i], p.id[flip ? i : j], ghost ? p.ghost_image[j - nr] : 0};
     auto it = std::lower_bound(old.begin(), old.end(), key,
                                [](const OldContact& a, const ContactKey& b) { return a.key < b; });
     const bool hit = it != old.end() && it->key == key;
-    pairs_.sx[k] = hit ? it->sx : 0.0;
-    pairs_.sy[k] = hit ? it->sy : 0.0;
-    pairs_.sz[k] = hit ? it->sz : 0.0;
+    const double sign = flip ? -1.0 : 1.0;
+    pairs_.sx[k] = hit ? sign * it->sx : 0.0;
+    pairs_.sy[k] = hit ? sign * it->sy : 0.0;
+    pairs_.sz[k] = hit ? sign * it->sz : 0.0;
   }
 
-  // 7. The j-side index for the gather, in pair order.
-  pairs_.j_begin.assign(nt + 1, 0);
-  for (std::size_t k = 0; k < np; ++k)
-    if (j_feels(pairs_.i[k], pairs_.j[k])) ++pairs_.j_begin[pairs_.j[k] + 1];
-  for (std::size_t q = 0; q < nt; ++q) pairs_.j_begin[q + 1] += pairs_.j_begin[q];
-  pairs_.j_index.resize(pairs_.j_begin[nt]);
-  {
-    std::vector<std::int32_t> fill(pairs_.j_begin.begin(), pairs_.j_begin.end() - 1);
-    for (std::size_t k = 0; k < np; ++k)
-      if (j_feels(pairs_.i[k], pairs_.j[k])) pairs_.j_index[fill[pairs_.j[k]]++] = std::int32_t(k);
-  }
-
-  // 8. Wall candidates (grouped by wall) and their history, keyed by (id, wall).
+  // 7. Wall candidates (grouped by wall) and their history, keyed by (id, wall).
   {
     WallContactList& wc = wall_contacts_;
     std::vector<std::int32_t> cand_p, cand_w;
@@ -345,7 +375,7 @@ void Simulation::rebuild() {
     for (std::size_t c = 0; c < nc; ++c) wc.p_index[fill[cand_p[c]]++] = std::int32_t(c);
   }
 
-  // 9. Reference positions for the skin check.
+  // 8. Reference positions for the skin check.
   for (std::size_t q = 0; q < nr; ++q) {
     p.x0[q] = p.x[q];
     p.y0[q] = p.y[q];
@@ -356,7 +386,7 @@ void Simulation::rebuild() {
   ++counters_.rebuilds;
   counters_.last_rebuild_step = counters_.step;
 
-  // 10. The pair loop's variant, and the thread halo of the new pairs.
+  // 9. The pair loop's variant, and the thread halo of the new pairs.
   choose_pair_loop();
   build_thread_halo();
 }
@@ -385,10 +415,10 @@ void Simulation::build_thread_halo() {
   pairs_.drop_thread_halo();
   const int team = team_size();
   split_spheres(team);
+  build_j_side(team);
   halo_team_ = team;
   halo_begin_.assign(std::size_t(team) + 1, 0);
   export_begin_.assign(std::size_t(team) + 1, 0);
-  build_gather_schedule(team);
   if (team == 1) return;
   const std::ptrdiff_t nr = std::ptrdiff_t(p.n_real), nt = std::ptrdiff_t(p.total());
   // The thread that writes each sphere's kinematics and gathers its forces (a ghost's: its
@@ -481,57 +511,6 @@ void Simulation::split_spheres(int team) {
   partition_.set(nr, w);
   thread_busy_.assign(std::size_t(team) * kPad, 0.0);
   busy_steps_ = 0;
-}
-
-void Simulation::build_gather_schedule(int team) {
-  if (params.gather_tile_spheres < 1)
-    throw std::invalid_argument("gather_tile_spheres must be at least 1, not " +
-                                std::to_string(params.gather_tile_spheres));
-  const std::ptrdiff_t nr = std::ptrdiff_t(p_.n_real), tile = params.gather_tile_spheres;
-  tiled_ = p_.total() >= params.tile_from_spheres;
-  sched_tile_ = tile;
-  if (!tiled_) return;
-  const std::int32_t* pi = pairs_.i.data();
-  const std::int32_t* jb = pairs_.j_begin.data();
-  const std::int32_t* ji = pairs_.j_index.data();
-  sched_q_.resize(std::size_t(nr));
-  sched_begin_.assign(1, 0);
-  sched_first_.assign(std::size_t(team) + 1, 0);
-  std::vector<std::int32_t> slot(static_cast<std::size_t>(nr));
-  for (int t = 0; t < team; ++t) {
-    // (Plain variables: clang before 16 cannot capture a structured binding.)
-    const auto share = partition_.of(nr, t, team);
-    const std::ptrdiff_t a = share.first, b = share.second;
-    const std::int32_t tiles = std::int32_t((b - a + tile - 1) / tile);
-    const std::int32_t deferred = tiles;  // the slot after the tiles
-    // The slot of q: the tile in which the last of its pairs (i-side, j-side, its ghosts')
-    // is computed; deferred when another thread computes one.
-    for (std::ptrdiff_t q = a; q < b; ++q) {
-      std::ptrdiff_t last = q;
-      bool own = true;
-      auto scan = [&](std::ptrdiff_t r) {
-        for (std::int32_t m = jb[r]; m < jb[r + 1]; ++m) {
-          const std::ptrdiff_t i = pi[ji[m]];
-          own = own && i >= a && i < b;
-          last = std::max(last, i);
-        }
-      };
-      scan(q);
-      if (p_.n_ghost > 0)
-        for (std::ptrdiff_t g = ghost_begin_[q]; g < ghost_begin_[q + 1]; ++g) scan(nr + g);
-      slot[q] = own ? std::int32_t((last - a) / tile) : deferred;
-    }
-    // Counting sort by slot, q ascending within a slot.
-    const std::size_t base = sched_begin_.size() - 1;
-    sched_first_[t] = std::int32_t(base);
-    sched_begin_.resize(base + std::size_t(tiles) + 2, 0);
-    for (std::ptrdiff_t q = a; q < b; ++q) ++sched_begin_[base + slot[q] + 1];
-    sched_begin_[base] = std::int32_t(a);
-    for (std::int32_t s = 0; s <= tiles; ++s) sched_begin_[base + s + 1] += sched_begin_[base + s];
-    std::vector<std::int32_t> fill(sched_begin_.begin() + base, sched_begin_.end() - 1);
-    for (std::ptrdiff_t q = a; q < b; ++q) sched_q_[fill[slot[q]]++] = std::int32_t(q);
-  }
-  sched_first_[team] = std::int32_t(sched_begin_.size() - 1);
 }
 
 namespace {

@@ -201,26 +201,16 @@ void Simulation::sync() {
 void Simulation::forces_in_region() {
   // The pair and wall loops write per contact and read only kinematics: no barrier between
   // them. The wall totals and the gather read every thread's contacts: one barrier before.
-  // Tiled, the walls come first, so that the tiles' gathers can add them, and only the
-  // spheres with another thread's pairs are gathered after the barrier.
   // Each thread's time in the loops, its wait at the barrier left out, for split_spheres.
   const bool timed = halo_team_ > 1 && params.balance_threads;
   // From the region's start on the master, so that a thread that starts late counts it.
   const double t0 = region_start_;
-  if (tiled_) {
-    if (!walls.empty()) {
-      wall_forces();
-      mark_phase(Phase::Walls);
-    }
-    pair_and_gather_tiles();
-  } else {
-    pair_forces();
-    export_forces();
-    mark_phase(Phase::Contact);
-    if (!walls.empty()) {
-      wall_forces();
-      mark_phase(Phase::Walls);
-    }
+  pair_forces();
+  export_forces();
+  mark_phase(Phase::Contact);
+  if (!walls.empty()) {
+    wall_forces();
+    mark_phase(Phase::Walls);
   }
   const double t1 = timed ? omp_get_wtime() : 0.0;
   sync();
@@ -228,11 +218,7 @@ void Simulation::forces_in_region() {
     wall_totals();  // one thread per wall, no barrier: only the step hooks read the totals
     mark_phase(Phase::Walls);
   }
-  // Each marks the periodic force return and the gather; no barrier.
-  if (tiled_)
-    gather_slot(sched_first_[omp_get_thread_num() + 1] - 1, prefetch_far_);  // the last slot
-  else
-    gather_forces();
+  gather_forces();  // marks the periodic force return; no barrier
   mark_phase(Phase::Gather);
   if (timed) {
     thread_busy_[std::size_t(omp_get_thread_num()) * kPad] += t1 - t0;
@@ -382,8 +368,16 @@ void Simulation::run(std::uint64_t steps) {
   // Without step hooks nothing looks at the state between these steps, so each step's
   // closing half kick is deferred into the next step's opening kick and drift (one pass over
   // the sphere arrays fewer per step; the same bits), and only the last one is done in place.
+  // Nor does anything read the pair forces but the step's own gather, unless a force
+  // contributor does (the membrane's radial stress: contact_virial): the pair loop stores
+  // only those the gather reads, and all of them in the last step.
   const bool defer = hooks_.empty();
-  for (std::uint64_t s = 0; s < steps; ++s) advance(!defer || s + 1 == steps);
+  const bool keep = !defer || !contributors_.empty();
+  for (std::uint64_t s = 0; s < steps; ++s) {
+    keep_pair_forces_ = keep || s + 1 == steps;
+    advance(!defer || s + 1 == steps);
+  }
+  keep_pair_forces_ = true;
 }
 
 double Simulation::particle_weight(std::size_t q) const {

@@ -21,8 +21,10 @@ void particle_state(A& ar, ParticleStore& p) {
 
 template <class A>
 void pair_state(A& ar, PairList& l) {
-  ar(l.i, l.j, l.sx, l.sy, l.sz, l.fx, l.fy, l.fz, l.tjx, l.tjy, l.tjz);
-  ar(l.i_begin, l.j_begin, l.j_index);
+  // The j-torques and the j-side index are not state: the split of the spheres among the
+  // threads decides which pairs they hold (Simulation::build_j_side), and they are made again.
+  ar(l.i, l.j, l.sx, l.sy, l.sz, l.fx, l.fy, l.fz);
+  ar(l.i_begin);
 }
 
 template <class A>
@@ -77,6 +79,7 @@ std::size_t Simulation::memory_bytes() const {
   pair_state(c, self.pairs_);
   wall_contact_state(c, self.wall_contacts_);
   c(ghost_begin_);
+  c(pairs_.tjx, pairs_.tjy, pairs_.tjz, pairs_.j_begin, pairs_.j_index);
   c(p_.halo_source);
   c(pairs_.j_read);
   c(pairs_.j_gather);

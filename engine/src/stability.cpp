@@ -132,9 +132,10 @@ void StabilityGuard::check(const Simulation& sim) {
         p.radius[i] + p.radius[j] - std::hypot(p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]);
     const double rmin = std::min(p.radius[i], p.radius[j]);
     if (d > lim_.max_overlap_fraction * rmin)
-      throw StabilityError(where(sim) + ": spheres " + std::to_string(p.id[i]) + " and " +
-                           std::to_string(p.id[j]) + " overlap by " + num(d / rmin) +
-                           " of the smaller radius (limit " + num(lim_.max_overlap_fraction) +
+      throw StabilityError(where(sim) + ": spheres " + std::to_string(std::min(p.id[i], p.id[j])) +
+                           " and " + std::to_string(std::max(p.id[i], p.id[j])) + " overlap by " +
+                           num(d / rmin) + " of the smaller radius (limit " +
+                           num(lim_.max_overlap_fraction) +
                            "). The time step may be too large for the impact speeds (try a "
                            "smaller dt_rayleigh_fraction), the spheres may start overlapping, "
                            "or something drives them together too fast.");

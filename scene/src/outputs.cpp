@@ -32,12 +32,20 @@ void fill_frame(const Simulation& sim, dump::Frame& f) {
   }
   const PairList& pl = sim.pairs();
   for (std::size_t k = 0; k < pl.size(); ++k) {
-    const std::int32_t i = pl.i[k], j = pl.j[k];
+    // Two real spheres are written in the history key's order (the lower id first, as the
+    // pair list had them before 18 December 2026), so that a contact keeps its orientation
+    // from frame to frame whatever the spheres' order in the arrays.
+    std::int32_t i = pl.i[k], j = pl.j[k];
+    double sign = 1.0;
+    if (std::size_t(j) < nr && !sim.key_first(i, j)) {
+      std::swap(i, j);
+      sign = -1.0;
+    }
     const Vec3 l(p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]);
     const double r = l.norm(), delta = p.radius[i] + p.radius[j] - r;
     if (!(delta > 0.0)) continue;
     const Vec3 n = l / r;
-    const Vec3 force(pl.fx[k], pl.fy[k], pl.fz[k]);
+    const Vec3 force = sign * Vec3(pl.fx[k], pl.fy[k], pl.fz[k]);
     const Vec3 fn = force.dot(n) * n, ft = force - fn;
     const Vec3 cp = Vec3(p.x[i], p.y[i], p.z[i]) - (p.radius[i] - 0.5 * delta) * n;
     f.c_id1.push_back(p.id[i]);

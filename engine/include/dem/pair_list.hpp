@@ -1,12 +1,18 @@
 // The sphere–sphere pair list: Verlet neighbours within r_i + r_j + skin, each pair once,
 // with its tangential spring (contact history) and its force of the last step.
 //
-// Orientation: a pair (i, j) is stored with id(i) < id(owner(j)) (or, for a particle and its
-// own image, with the canonical image), so a contact keeps its orientation and its key
-// (id_i, id_j, image) through reordering and rebuilds. Pairs are sorted by i, then j.
-// The force on i is stored per pair; the sums per particle are in a fixed order (i side in
-// pair order, summed by the pair loop itself; then the j side in j-side CSR order, by the
-// gather), which makes results independent of the thread count.
+// Orientation: two real spheres are listed from the one of higher index (j < i), unless one
+// is on the axis of a periodic wedge, which comes first; a real sphere and a ghost from the
+// real sphere of lower id (or, for a sphere and its own image, with the canonical image).
+// Pairs are sorted by i, then j. The history key is oriented by id instead (neighbour.cpp),
+// so that a contact keeps its spring, with its sign, through reordering and rebuilds.
+//
+// Sum order, the same for any thread count and split: a sphere's force is its own pairs'
+// (i side) in pair order, then the reactions of the pairs of later spheres in pair order,
+// then those of earlier spheres (a sphere on the axis) in pair order; then its ghosts'
+// totals (each its pairs in pair order), then its wall contacts in wall order. The pair loop
+// adds the reactions on earlier spheres of its own thread itself; j_index lists the others
+// for the gather (Simulation::build_j_side).
 #pragma once
 #include <cstdint>
 
@@ -19,12 +25,16 @@ struct PairList {
   // Where the pair loop reads j's kinematics: j, or j's thread-halo copy when another thread
   // writes j (ParticleStore::halo_source). Empty with one thread: the loop reads at j.
   Array<std::int32_t> j_read;
-  Array<double> sx, sy, sz;     // tangential spring (accumulated tangential displacement)
-  Array<double> fx, fy, fz;     // force on i
-  Array<double> tjx, tjy, tjz;  // torque on j (the torque on i is summed in the pair loop)
+  Array<double> sx, sy, sz;  // tangential spring (accumulated tangential displacement)
+  // Force on i: every pair's after any step but those inside Simulation::run that nothing
+  // reads; always the listed pairs' (j_index), which the gather reads.
+  Array<double> fx, fy, fz;
+  Array<double> tjx, tjy, tjz;  // torque on j, of the listed pairs only
 
   Array<std::int32_t> i_begin;  // pairs [i_begin[p], i_begin[p+1]) have i == p (real p)
-  Array<std::int32_t> j_begin;  // j_index[j_begin[p] .. j_begin[p+1]) lists pairs with j == p
+  // j_index[j_begin[p] .. j_begin[p+1]) lists the pairs with j == p whose reaction the
+  // gather adds (not state: made with the thread split, Simulation::build_j_side).
+  Array<std::int32_t> j_begin;
   Array<std::int32_t> j_index;
 
   // Thread halo, the force side (Simulation::build_thread_halo): the force and j-torque of a

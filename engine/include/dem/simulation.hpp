@@ -83,15 +83,6 @@ struct SimulationParams {
   // gather the j-side pairs of the sphere 32 places on (faster at 64k and 256k, slower at
   // 4k; docs/performance.md). A hint only: the results are the same.
   std::size_t prefetch_from_spheres = 32768;
-  // From tile_from_spheres spheres (with ghosts) on, the force pass runs tile by tile of
-  // gather_tile_spheres spheres per thread, each tile's pair loop followed by the gather of
-  // the spheres whose pairs are then all computed (their pair forces still in the caches);
-  // below, the whole pair loop and then the whole gather. 2048 measured fastest of 128..8192 at
-  // 256k spheres; at 16k, where the pair forces stay in the L3 anyway, tiles were 3% slower
-  // (docs/performance.md, 18 December 2026, second session). The results are the same for any tile
-  // (> 0).
-  std::size_t tile_from_spheres = 32768;
-  std::ptrdiff_t gather_tile_spheres = 2048;
   // The split of the spheres among the threads, set with the thread halo (at each neighbour
   // rebuild, and between rebuilds when a thread's time is 2% above the mean over 200 steps):
   // with balance_threads, each thread's share moves half the way to its measured speed in
@@ -179,9 +170,6 @@ class Simulation {
   /// Whether the pair loop prefetches its far j and the gather its j-side pairs
   /// (SimulationParams::prefetch_from_spheres).
   bool prefetches_far() const { return prefetch_far_; }
-  /// Whether the force pass runs in tiles (SimulationParams::tile_from_spheres; since the
-  /// last rebuild or change of team).
-  bool force_pass_tiled() const { return tiled_; }
   /// Overrides the kernel chosen from the scene (for tests and benchmarks).
   void force_features(const KernelFeatures& f);
 
@@ -229,6 +217,9 @@ class Simulation {
   /// particle store with ghosts, the pair and wall-contact lists with their indexes, the
   /// ghost lists. The performance issue's memory figure (bench/scaling_sizes.sh).
   std::size_t memory_bytes() const;
+  /// Whether real i comes first in the history key of a pair of real i and j (pair_list.hpp):
+  /// the sphere on the axis, otherwise the lower id. The dumps write contacts in this order.
+  bool key_first(std::int32_t i, std::int32_t j) const;
   /// Pair index range of real particle p in the i-side CSR.
   std::size_t index_of_id(std::uint64_t id) const;  // linear search; tests and tools only
 
@@ -237,6 +228,11 @@ class Simulation {
   /// wall_virial (about_origin false) or wall_moment (true).
   Mat3 wall_force_sum(bool about_origin) const;
   void choose_kernel();
+  /// Whether j feels the reaction of pair (i, j) (a ghost may not: neighbour.cpp).
+  bool j_feels(std::int32_t i, std::int32_t j) const;
+  /// PairList::j_begin, j_index: the reactions that the pair loop leaves to the gather, for
+  /// the split of the spheres among `team` threads (partition_).
+  void build_j_side(int team);
   /// ghost_begin_ from the ghosts' owners (ghosts are listed by owner).
   void index_ghosts_by_owner();
   /// The ghosts of the calling thread's share of the spheres follow their owners; no barrier.
@@ -254,19 +250,6 @@ class Simulation {
   void export_forces();
   void pair_forces();    // the calling thread's share
   void gather_forces();  // the calling thread's share, ghosts first
-  /// The gather of n real spheres, q = at(0) .. at(n - 1): first their ghosts' totals, then
-  /// their sums. Each sphere's sum is in a fixed order (pair_list.hpp) whenever it runs.
-  /// contiguous: at(m) = at(0) + m.
-  template <class At>
-  void gather_spheres(At at, std::ptrdiff_t n, bool prefetch, bool contiguous);
-  /// The gather of the spheres of slot s of the schedule (build_gather_schedule).
-  void gather_slot(std::int32_t s, bool prefetch);
-  /// The calling thread's pair loop and gather, tile by tile (build_gather_schedule); then
-  /// its force exports. Leaves the spheres of its last slot (deferred) to gather after a
-  /// barrier.
-  void pair_and_gather_tiles();
-  /// sched_q_, sched_begin_, sched_first_ for the current pairs and a team of `team`.
-  void build_gather_schedule(int team);
   void wall_forces();
   void wall_totals();
   // Inside a parallel region (orphaned worksharing loops):
@@ -288,6 +271,9 @@ class Simulation {
 
   ParticleStore p_;
   bool kick_pending_ = false;  // the last step's closing half kick is deferred (run())
+  // The pair loop stores every pair's force (PairList::fx, fy, fz); false only inside run(),
+  // for the steps whose pair forces nothing reads.
+  bool keep_pair_forces_ = true;
   PairList pairs_;
   WallContactList wall_contacts_;
   std::unique_ptr<GhostSource> ghosts_;
@@ -326,16 +312,6 @@ class Simulation {
   int halo_team_ = 1;
   // The force-tail slots that thread t fills: [export_begin_[t], export_begin_[t+1]).
   std::vector<std::int32_t> export_begin_;
-  // The tiled force pass (forces_in_region): each thread runs the pair loop over tiles of
-  // params.gather_tile_spheres of its spheres and, after each tile, gathers the spheres whose pairs
-  // are all computed by then (the i of their j-side pairs, and of their ghosts', lie in this
-  // thread's tiles so far), while those pairs are still in the caches. Its last slot holds the
-  // spheres with a pair computed by another thread, gathered after the barrier.
-  std::ptrdiff_t sched_tile_ = 1;  // the tile size the schedule was made for
-  bool tiled_ = false;             // the force pass in tiles (SimulationParams::tile_from_spheres)
-  std::vector<std::int32_t> sched_q_;      // real spheres in gather order, thread by thread
-  std::vector<std::int32_t> sched_begin_;  // slot s: sched_q_[sched_begin_[s], sched_begin_[s+1])
-  std::vector<std::int32_t> sched_first_;  // thread t: slots [sched_first_[t], sched_first_[t+1])
   // The pair loop over the i rows of the spheres [a, b).
   using PairKernel = void (*)(Simulation&, std::ptrdiff_t, std::ptrdiff_t);
   PairKernel pair_kernel_ = nullptr;
