@@ -280,10 +280,13 @@ TEST(Neighbour, ThreadHaloCopiesWhatTheOtherThreadWrites) {
 // with one and two threads, on enough pairs that spheres straddle the 512-pair blocks at
 // different places for each team.
 TEST(Neighbour, ForcesAreEachSpheresPairsSummedInPairOrder) {
-  for (int threads : {1, 2}) {
+  for (int run = 0; run < 4; ++run) {
+    const int threads = 1 + run % 2;
+    const bool adds = run < 2;  // the pair loop adds the reactions on earlier spheres, or not
     if (threads > omp_get_num_procs()) continue;
     omp_set_num_threads(threads);
     Simulation s;
+    s.params.add_reactions_from_spheres = adds ? 0 : std::size_t(1) << 40;
     const auto m = dem::test::add_material(s, "soft", 5e7, 0.3, 2500);
     s.materials.set_default(0.3, 0.7);
     dem::test::add_random_cloud(s, m, 12, 12, 12, 0.0029, 0.003, 0.5, 11, 0.97);
@@ -291,6 +294,7 @@ TEST(Neighbour, ForcesAreEachSpheresPairsSummedInPairOrder) {
     s.params.skin = 0.0004;
     s.params.min_particles_per_thread = 1;
     s.run(40);  // the springs loaded, so that there are tangential forces and torques
+    ASSERT_EQ(s.pair_loop_adds_reactions(), adds);
     const ParticleStore& p = s.particles();
     const PairList& pl = s.pairs();
     ASSERT_EQ(p.n_ghost, 0u);
@@ -326,7 +330,7 @@ TEST(Neighbour, ForcesAreEachSpheresPairsSummedInPairOrder) {
           f[0] -= pl.fx[k], f[1] -= pl.fy[k], f[2] -= pl.fz[k];
           add_torque(k, q);
         }
-      ASSERT_EQ(p.fx[q], f[0]) << "sphere " << q << ", " << threads << " threads";
+      ASSERT_EQ(p.fx[q], f[0]) << "sphere " << q << ", " << threads << " threads, adds " << adds;
       ASSERT_EQ(p.fy[q], f[1]) << "sphere " << q;
       ASSERT_EQ(p.fz[q], f[2]) << "sphere " << q;
       const double scale = 1e-9 * (std::abs(t[0]) + std::abs(t[1]) + std::abs(t[2]) + 1e-12);

@@ -54,8 +54,8 @@ constexpr std::ptrdiff_t kPairBlock = 512;
 // bits as reading them per pair), and the loop reads no radius or mass.
 template <bool F, bool R, bool D, bool Multi, bool Uniform>
 void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, std::int32_t one,
-               const UniformSpheres& u, bool prefetch_far, bool keep_all, std::ptrdiff_t own_a,
-               std::ptrdiff_t own_b) {
+               const UniformSpheres& u, bool prefetch_far, bool add_reactions, bool keep_all,
+               std::ptrdiff_t own_a, std::ptrdiff_t own_b) {
   const SphereArrays a(p);
   const double u_r = u.radius, u_sum = u_r + u_r, u_r_star = u_r * u_r / (u_r + u_r);
   const double u_ims = u.inv_mass + u.inv_mass, u_m_star = u_ims > 0.0 ? 1.0 / u_ims : 0.0;
@@ -189,15 +189,15 @@ void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, st
         }
       }
     }
-    // The reactions on j, in pair order: added here when j is an earlier sphere of this
-    // thread (whose i side is stored by now: every sphere before the block's last i is
-    // finished above), otherwise left to the gather (PairList::j_index, build_j_side), which
-    // reads the pair's force and j-torque. A crossing j is read at its halo copy, an index
-    // past every sphere's. The other pairs' forces are stored only with keep_all.
+    // The reactions on j, in pair order: in large scenes (add_reactions) added here when j
+    // is an earlier sphere of this thread (whose i side is stored by now: every sphere before
+    // the block's last i is finished above), otherwise left to the gather (PairList::j_index,
+    // build_j_side), which reads the pair's force and j-torque. A crossing j is read at its halo
+    // copy, an index past every sphere's. The other pairs' forces are stored only with keep_all.
     for (std::ptrdiff_t k = k0; k < k1; ++k) {
       const std::int32_t j = pj[k];
       const double gx = fbx[k - k0], gy = fby[k - k0], gz = fbz[k - k0];
-      if (j < pi[k]) {
+      if (add_reactions && j < pi[k]) {
         pfx[j] -= gx;
         pfy[j] -= gy;
         pfz[j] -= gz;
@@ -225,7 +225,7 @@ void pair_kernel_impl(Simulation& s, std::ptrdiff_t a, std::ptrdiff_t b) {
   auto run = [&]<bool Multi, bool Uniform>() {
     pair_loop<F, R, D, Multi, Uniform>(s.p_, s.pairs_, s.params.dt, s.coef_table_,
                                        s.sphere_material_, s.uniform_, s.prefetch_far_,
-                                       s.keep_pair_forces_, a, b);
+                                       s.add_reactions_, s.keep_pair_forces_, a, b);
   };
   const bool multi = s.sphere_material_ < 0, uniform = s.uniform_.on;
   if (multi)

@@ -116,11 +116,12 @@ void Simulation::build_j_side(int team) {
     std::fill(writer.begin() + a, writer.begin() + b, t);
   }
   // Listed: the pairs whose reaction the pair loop does not add itself (kernels.cpp): a
-  // ghost's, a sphere's from an earlier sphere (on the axis), or from another thread's.
+  // ghost's, a sphere's from an earlier sphere (on the axis), or from another thread's; all
+  // of them when it adds none (add_reactions_).
   auto listed = [&](std::size_t k) {
     const std::int32_t i = pi[k], j = pj[k];
     if (!j_feels(i, j)) return false;
-    return std::size_t(j) >= nr || j > i || writer[j] != writer[i];
+    return !add_reactions_ || std::size_t(j) >= nr || j > i || writer[j] != writer[i];
   };
   pairs_.j_begin.assign(nt + 1, 0);
   for (std::size_t k = 0; k < np; ++k)
@@ -394,6 +395,7 @@ void Simulation::rebuild() {
 void Simulation::choose_pair_loop() {
   const ParticleStore& p = p_;
   prefetch_far_ = p.total() >= params.prefetch_from_spheres;
+  add_reactions_ = p.total() >= params.add_reactions_from_spheres;
   sphere_material_ = -1;
   if (p.n_real > 0 && params.one_material_kernel) {
     const std::uint32_t m = p.material[0];

@@ -83,6 +83,13 @@ struct SimulationParams {
   // gather the j-side pairs of the sphere 32 places on (faster at 64k and 256k, slower at
   // 4k; docs/performance.md). A hint only: the results are the same.
   std::size_t prefetch_from_spheres = 32768;
+  // From this many spheres (with ghosts) on, the pair loop adds the reaction on an earlier
+  // sphere of its thread itself; below, the gather adds every reaction (the same order, so
+  // the same bits). Measured: at 256k spheres the pair loop's adding saves 17-27% of the
+  // step (the pair forces and j-torques stay out of memory); below, the two are within the
+  // noise (4k box: 3% ahead; the default triaxial scene, 3,850 spheres at 2 threads: 4.5%
+  // behind, one pair of runs; docs/performance.md, 18 December 2026, fifth session).
+  std::size_t add_reactions_from_spheres = 32768;
   // The split of the spheres among the threads, set with the thread halo (at each neighbour
   // rebuild, and between rebuilds when a thread's time is 2% above the mean over 200 steps):
   // with balance_threads, each thread's share moves half the way to its measured speed in
@@ -170,6 +177,8 @@ class Simulation {
   /// Whether the pair loop prefetches its far j and the gather its j-side pairs
   /// (SimulationParams::prefetch_from_spheres).
   bool prefetches_far() const { return prefetch_far_; }
+  /// Whether the pair loop adds reactions itself (SimulationParams::add_reactions_from_spheres).
+  bool pair_loop_adds_reactions() const { return add_reactions_; }
   /// Overrides the kernel chosen from the scene (for tests and benchmarks).
   void force_features(const KernelFeatures& f);
 
@@ -302,7 +311,8 @@ class Simulation {
   CoefTable coef_table_;               // the same as a struct of arrays, for the pair loop
   UniformSpheres uniform_;             // one radius and mass: the pair loop's constants
   std::int32_t sphere_material_ = -1;  // every sphere's one material, or -1: the loops' rows
-  bool prefetch_far_ = false;          // the prefetches of large scenes (pair loop, gather)
+  bool prefetch_far_ = false;          // the prefetches of large scenes (pair loop)
+  bool add_reactions_ = false;         // the pair loop adds reactions (build_j_side)
   void choose_pair_loop();  // uniform_, sphere_material_, prefetch_far_: each rebuild, restart
   // The ghosts of real p, listed by owner: indices n_real + [ghost_begin_[p], ghost_begin_[p+1]).
   std::vector<std::int32_t> ghost_begin_;
