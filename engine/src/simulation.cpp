@@ -373,11 +373,14 @@ void Simulation::run(std::uint64_t steps) {
   // only those the gather reads, and all of them in the last step.
   const bool defer = hooks_.empty();
   const bool keep = !defer || !contributors_.empty();
+  struct Restore {  // the steps after run store every pair's force, also after a step threw
+    bool& flag;
+    ~Restore() { flag = true; }
+  } restore{keep_pair_forces_};
   for (std::uint64_t s = 0; s < steps; ++s) {
     keep_pair_forces_ = keep || s + 1 == steps;
     advance(!defer || s + 1 == steps);
   }
-  keep_pair_forces_ = true;
 }
 
 double Simulation::particle_weight(std::size_t q) const {
