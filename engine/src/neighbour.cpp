@@ -107,14 +107,9 @@ bool Simulation::j_feels(std::int32_t i, std::int32_t j) const {
   return !(p_.ghost_owner[j - nr] == i && 2 * k == ghosts_->images().n);
 }
 
-void Simulation::build_j_side(int team) {
+void Simulation::build_j_side(const std::vector<std::int32_t>& writer) {
   const std::size_t nr = p_.n_real, nt = p_.total(), np = pairs_.size();
   const std::int32_t *pi = pairs_.i.data(), *pj = pairs_.j.data();
-  std::vector<std::int32_t> writer(nr);
-  for (int t = 0; t < team; ++t) {
-    const auto [a, b] = partition_.of(std::ptrdiff_t(nr), t, team);
-    std::fill(writer.begin() + a, writer.begin() + b, t);
-  }
   // Listed: the pairs whose reaction the pair loop does not add itself (kernels.cpp): a
   // ghost's, a sphere's from an earlier sphere (on the axis), or from another thread's; all
   // of them when it adds none (add_reactions_).
@@ -248,12 +243,13 @@ void Simulation::rebuild() {
   // 5. Cell-linked lists over real particles and ghosts; pairs found from the real side.
   CellGrid g = make_grid(p, cutoff, nt);
   auto accept = [&](std::int32_t i, std::int32_t j) {
-    const std::int32_t o = std::size_t(j) < nr ? j : p.ghost_owner[j - nr];
-    const bool axis_i = p.flags[i] & kOnAxis, axis_o = p.flags[o] & kOnAxis;
-    if (axis_i != axis_o) return axis_i;    // the sphere on the axis comes first
-    if (std::size_t(j) < nr) return i > j;  // the later sphere (pair_list.hpp)
+    if (std::size_t(j) < nr) {  // the sphere on the axis, else the later one (pair_list.hpp)
+      const bool axis_i = p.flags[i] & kOnAxis, axis_j = p.flags[j] & kOnAxis;
+      return axis_i != axis_j ? axis_i : i > j;
+    }
+    const std::int32_t o = p.ghost_owner[j - nr];
     if (o == i) return img->canonical_self(p.ghost_image[j - nr]);
-    return p.id[i] < p.id[o];
+    return key_first(i, o);  // a ghost: oriented as the history key
   };
   auto for_each_neighbour = [&](std::int32_t i, auto&& fn) {
     const int cx = g.coord(p.x[i], 0), cy = g.coord(p.y[i], 1), cz = g.coord(p.z[i], 2);
@@ -417,11 +413,6 @@ void Simulation::build_thread_halo() {
   pairs_.drop_thread_halo();
   const int team = team_size();
   split_spheres(team);
-  build_j_side(team);
-  halo_team_ = team;
-  halo_begin_.assign(std::size_t(team) + 1, 0);
-  export_begin_.assign(std::size_t(team) + 1, 0);
-  if (team == 1) return;
   const std::ptrdiff_t nr = std::ptrdiff_t(p.n_real), nt = std::ptrdiff_t(p.total());
   // The thread that writes each sphere's kinematics and gathers its forces (a ghost's: its
   // owner's thread). A pair is computed by the thread of its first sphere.
@@ -431,6 +422,11 @@ void Simulation::build_thread_halo() {
     std::fill(writer.begin() + a, writer.begin() + b, t);
   }
   for (std::ptrdiff_t q = nr; q < nt; ++q) writer[q] = writer[p.ghost_owner[q - nr]];
+  build_j_side(writer);
+  halo_team_ = team;
+  halo_begin_.assign(std::size_t(team) + 1, 0);
+  export_begin_.assign(std::size_t(team) + 1, 0);
+  if (team == 1) return;
   const std::size_t np = pairs_.size();
   auto crossing = [&](std::size_t k) { return writer[pairs_.j[k]] != writer[pairs_.i[k]]; };
   // Appends the items of group t, then pads the group to a whole number of cache lines of

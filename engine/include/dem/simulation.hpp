@@ -79,9 +79,8 @@ struct SimulationParams {
   bool one_material_kernel = true;
   // From this many spheres (with ghosts) on, the pair loop prefetches the kinematics of the j
   // that are far from i along the space-filling curve, a block ahead (measured faster at 64k
-  // and 256k spheres, slower at 4k and 16k, where the arrays are in the caches), and the
-  // gather the j-side pairs of the sphere 32 places on (faster at 64k and 256k, slower at
-  // 4k; docs/performance.md). A hint only: the results are the same.
+  // and 256k spheres, slower at 4k and 16k, where the arrays are in the caches;
+  // docs/performance.md). A hint only: the results are the same.
   std::size_t prefetch_from_spheres = 32768;
   // From this many spheres (with ghosts) on, the pair loop adds the reaction on an earlier
   // sphere of its thread itself; below, the gather adds every reaction (the same order, so
@@ -174,8 +173,7 @@ class Simulation {
   /// The one material of every sphere (the contact loops then read their coefficients as
   /// constants), or -1 when they differ.
   std::int32_t sphere_material() const { return sphere_material_; }
-  /// Whether the pair loop prefetches its far j and the gather its j-side pairs
-  /// (SimulationParams::prefetch_from_spheres).
+  /// Whether the pair loop prefetches its far j (SimulationParams::prefetch_from_spheres).
   bool prefetches_far() const { return prefetch_far_; }
   /// Whether the pair loop adds reactions itself (SimulationParams::add_reactions_from_spheres).
   bool pair_loop_adds_reactions() const { return add_reactions_; }
@@ -240,8 +238,8 @@ class Simulation {
   /// Whether j feels the reaction of pair (i, j) (a ghost may not: neighbour.cpp).
   bool j_feels(std::int32_t i, std::int32_t j) const;
   /// PairList::j_begin, j_index: the reactions that the pair loop leaves to the gather, for
-  /// the split of the spheres among `team` threads (partition_).
-  void build_j_side(int team);
+  /// the thread `writer[q]` that writes each sphere and ghost q (build_thread_halo).
+  void build_j_side(const std::vector<std::int32_t>& writer);
   /// ghost_begin_ from the ghosts' owners (ghosts are listed by owner).
   void index_ghosts_by_owner();
   /// The ghosts of the calling thread's share of the spheres follow their owners; no barrier.
