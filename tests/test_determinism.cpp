@@ -12,10 +12,23 @@ using namespace dem;
 
 namespace {
 
+// How a run_state run went.
+struct RunStats {
+  std::uint64_t fused = 0, rebuilds = 0;
+};
+
+// The fused step's settings: spheres per block (SimulationParams::fused_block), and the pair
+// loop adding the reactions itself (otherwise the gather, as below 32,768 spheres).
+struct Fusion {
+  std::ptrdiff_t block = 1024;
+  bool add_reactions = false;
+};
+
 // `chunk` > 0: the 1500 steps as run(chunk) calls (each step's closing half kick fused into
 // the next step's kick and drift, but the last of a call's); 0: as step() calls.
 std::vector<double> run_state(int threads, std::uint64_t chunk = 1500, double damping = 0.0,
-                              std::vector<double> weights = {}) {
+                              std::vector<double> weights = {}, Fusion fusion = {},
+                              RunStats* stats = nullptr) {
   omp_set_num_threads(threads);
   Simulation s;
   const auto m = dem::test::add_material(s, "soft", 5e7, 0.3, 2500);
@@ -31,6 +44,8 @@ std::vector<double> run_state(int threads, std::uint64_t chunk = 1500, double da
   s.params.thread_weights = weights;
   s.params.local_damping = damping;
   s.params.global_damping = 10 * damping;
+  s.params.fused_block = fusion.block;
+  if (fusion.add_reactions) s.params.add_reactions_from_spheres = 0;
   if (chunk == 0)
     for (int k = 0; k < 1500; ++k) s.step();
   else
@@ -42,6 +57,7 @@ std::vector<double> run_state(int threads, std::uint64_t chunk = 1500, double da
     for (std::size_t t = 0; t < split.size() && t < weights.size(); ++t)
       EXPECT_NEAR(split[t], weights[t] / sum, 0.01) << "thread " << t;
   }
+  if (stats) *stats = RunStats{s.fused_steps(), s.counters().rebuilds};
   const auto& p = s.particles();
   std::vector<double> out;
   for (const auto* a :
@@ -80,6 +96,32 @@ TEST(Determinism, RunFusingTheKicksEqualsStepByStep) {
           << threads << " threads, chunks of " << chunk << ", damping " << damping;
     }
   }
+}
+
+// The fused step (kick, drift and pair loop block by block, on the steps that cannot need a
+// rebuild) gives the bits of the separate passes, with the reactions added by the gather or
+// by the pair loop, in blocks of one sphere, a few and many, with and without damping. The
+// cloud falls and is compressed: the lists are rebuilt often, so fusion_safe() must tell the
+// steps apart, and a step it let through that then needed a rebuild would throw.
+TEST(Determinism, FusedStepsGiveTheBitsOfSeparatePasses) {
+  for (double damping : {0.0, 0.3})
+    for (bool add : {false, true}) {
+      RunStats separate, fused;
+      const auto ref = run_state(1, 1500, damping, {}, Fusion{0, add}, &separate);
+      EXPECT_EQ(separate.fused, 0u);
+      EXPECT_GE(separate.rebuilds, 10u) << "the scene should rebuild often";
+      for (std::ptrdiff_t block : {1, 7, 1024}) {
+        const auto other = run_state(1, 1500, damping, {}, Fusion{block, add}, &fused);
+        ASSERT_EQ(ref.size(), other.size());
+        EXPECT_EQ(std::memcmp(ref.data(), other.data(), ref.size() * sizeof(double)), 0)
+            << "blocks of " << block << ", damping " << damping << ", pair loop adds " << add;
+        EXPECT_EQ(fused.rebuilds, separate.rebuilds);
+        // Every step but the first of the call, those with a rebuild and those next to one
+        // is fused.
+        EXPECT_GT(fused.fused, 1500 - 1 - 4 * separate.rebuilds) << "blocks of " << block;
+        EXPECT_LT(fused.fused, 1500 - separate.rebuilds);
+      }
+    }
 }
 
 // The results do not depend on where the threads' shares end: a lopsided split, each way,

@@ -52,10 +52,12 @@ constexpr std::ptrdiff_t kPairBlock = 512;
 // Uniform: every sphere has the radius and inverse mass of `u` (Simulation::UniformSpheres),
 // so R*, m* and the radii are loop constants, computed by the same expressions (the same
 // bits as reading them per pair), and the loop reads no radius or mass.
+//
+// Returns the largest squared pair force of the loop (the fused step's bound, step_bound()).
 template <bool F, bool R, bool D, bool Multi, bool Uniform>
-void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, std::int32_t one,
-               const UniformSpheres& u, bool prefetch_far, bool add_reactions, bool keep_all,
-               std::ptrdiff_t own_a, std::ptrdiff_t own_b) {
+double pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, std::int32_t one,
+                 const UniformSpheres& u, bool prefetch_far, bool add_reactions, bool keep_all,
+                 std::ptrdiff_t own_a, std::ptrdiff_t own_b) {
   const SphereArrays a(p);
   const double u_r = u.radius, u_sum = u_r + u_r, u_r_star = u_r * u_r / (u_r + u_r);
   const double u_ims = u.inv_mass + u.inv_mass, u_m_star = u_ims > 0.0 ? 1.0 / u_ims : 0.0;
@@ -102,9 +104,11 @@ void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, st
     s_f[0] = s_f[1] = s_f[2] = s_t[0] = s_t[1] = s_t[2] = 0.0;
     ++q;
   };
+  double f2_max = 0.0;
   for (std::ptrdiff_t k0 = k_begin; k0 < k_end; k0 += kPairBlock) {
     const std::ptrdiff_t k1 = std::min(k0 + kPairBlock, k_end);
-#pragma omp simd
+    double f2_block = 0.0;
+#pragma omp simd reduction(max : f2_block)
     for (std::ptrdiff_t k = k0; k < k1; ++k) {
       const std::int32_t i = pi[k], j = pj[k];
       const double dx = a.x[i] - a.x[j], dy = a.y[i] - a.y[j], dz = a.z[i] - a.z[j];
@@ -143,6 +147,8 @@ void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, st
       fbx[k - k0] = f.fx;
       fby[k - k0] = f.fy;
       fbz[k - k0] = f.fz;
+      const double f2 = f.fx * f.fx + f.fy * f.fy + f.fz * f.fz;
+      f2_block = f2 > f2_block ? f2 : f2_block;
       if constexpr (F) {
         sx[k] = s0;
         sy[k] = s1;
@@ -161,6 +167,7 @@ void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, st
         tbz[k - k0] = -arm_j * cz;
       }
     }
+    f2_max = std::max(f2_max, f2_block);
     // Large scenes: the next block's far j (more than kFar spheres from i along the curve,
     // a few per cent of the pairs, most of them out of the caches) are prefetched, nine lines
     // each. In small scenes everything is in the caches and the scan would only cost.
@@ -218,28 +225,29 @@ void pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, st
     }
   }
   while (q < own_b) finish();  // the last sphere with pairs, and those after it without
+  return f2_max;
 }
 
 template <bool F, bool R, bool D>
-void pair_kernel_impl(Simulation& s, std::ptrdiff_t a, std::ptrdiff_t b) {
+double pair_kernel_impl(Simulation& s, std::ptrdiff_t a, std::ptrdiff_t b) {
   auto run = [&]<bool Multi, bool Uniform>() {
-    pair_loop<F, R, D, Multi, Uniform>(s.p_, s.pairs_, s.params.dt, s.coef_table_,
-                                       s.sphere_material_, s.uniform_, s.prefetch_far_,
-                                       s.add_reactions_, s.keep_pair_forces_, a, b);
+    return pair_loop<F, R, D, Multi, Uniform>(s.p_, s.pairs_, s.params.dt, s.coef_table_,
+                                              s.sphere_material_, s.uniform_, s.prefetch_far_,
+                                              s.add_reactions_, s.keep_pair_forces_, a, b);
   };
   const bool multi = s.sphere_material_ < 0, uniform = s.uniform_.on;
   if (multi)
-    uniform ? run.template operator()<true, true>() : run.template operator()<true, false>();
-  else
-    uniform ? run.template operator()<false, true>() : run.template operator()<false, false>();
+    return uniform ? run.template operator()<true, true>() : run.template operator()<true, false>();
+  return uniform ? run.template operator()<false, true>() : run.template operator()<false, false>();
 }
 
 // The candidates of one wall: the wall's geometry is loop invariant, so the loop vectorises
 // like the pair loop; so are its coefficients when every sphere is of material `one`
-// (Multi false, as in the pair loop).
+// (Multi false, as in the pair loop). Returns the largest squared contact force.
 template <bool F, bool R, bool D, bool Multi>
-void wall_loop(const ParticleStore& p, WallContactList& wc, const PlanarWall& w, std::int32_t begin,
-               std::int32_t end, const CoefTable& t, std::int32_t one, double dt) {
+double wall_loop(const ParticleStore& p, WallContactList& wc, const PlanarWall& w,
+                 std::int32_t begin, std::int32_t end, const CoefTable& t, std::int32_t one,
+                 double dt) {
   const double px = w.point.x(), py = w.point.y(), pz = w.point.z();
   const double nx = w.normal.x(), ny = w.normal.y(), nz = w.normal.z();
   const double ux = w.u_axis.x(), uy = w.u_axis.y(), uz = w.u_axis.z();
@@ -265,7 +273,8 @@ void wall_loop(const ParticleStore& p, WallContactList& wc, const PlanarWall& w,
   const double* __restrict cmu = t.mu.data();
   const std::size_t row = Multi ? 0 : std::size_t(one) * nmat + wmat;  // one x the wall's
   const double kn0 = t.kn[row], kt0 = t.kt[row], cn0 = t.cn[row], ct0 = t.ct[row], mu0 = t.mu[row];
-#pragma omp simd
+  double f2_max = 0.0;
+#pragma omp simd reduction(max : f2_max)
   for (std::ptrdiff_t c = begin; c < end; ++c) {
     const std::int32_t i = part[c];
     const double ex = a.x[i] - px, ey = a.y[i] - py, ez = a.z[i] - pz;
@@ -299,42 +308,47 @@ void wall_loop(const ParticleStore& p, WallContactList& wc, const PlanarWall& w,
     fx[c] = f.fx;
     fy[c] = f.fy;
     fz[c] = f.fz;
+    const double f2 = f.fx * f.fx + f.fy * f.fy + f.fz * f.fz;
+    f2_max = f2 > f2_max ? f2 : f2_max;
     if constexpr (F && R) {
       tx[c] = -arm * (ny * f.ftz - nz * f.fty);
       ty[c] = -arm * (nz * f.ftx - nx * f.ftz);
       tz[c] = -arm * (nx * f.fty - ny * f.ftx);
     }
   }
+  return f2_max;
 }
 
 template <bool F, bool R, bool D>
-void wall_kernel_impl(Simulation& s) {
+double wall_kernel_impl(Simulation& s) {
   WallContactList& wc = s.wall_contacts_;
   const std::int32_t one = s.sphere_material_;
   // Each thread takes the candidates whose sphere it owns (candidates are sorted by sphere):
   // the kinematics it reads were written by its own core.
   const auto [own_a, own_b] = s.partition_.mine(std::ptrdiff_t(s.p_.n_real));
   const std::int32_t* part = wc.particle.data();
+  double f2_max = 0.0;
   for (std::size_t w = 0; w < s.walls.size(); ++w) {
     const auto& wall = s.walls[w];
     const std::int32_t* first =
         std::lower_bound(part + wc.wall_begin[w], part + wc.wall_begin[w + 1], own_a);
     const std::int32_t* last = std::lower_bound(first, part + wc.wall_begin[w + 1], own_b);
     const std::int32_t b = std::int32_t(first - part), e = std::int32_t(last - part);
-    if (one < 0)
-      wall_loop<F, R, D, true>(s.p_, wc, wall, b, e, s.coef_table_, one, s.params.dt);
-    else
-      wall_loop<F, R, D, false>(s.p_, wc, wall, b, e, s.coef_table_, one, s.params.dt);
+    f2_max = std::max(
+        f2_max,
+        one < 0 ? wall_loop<F, R, D, true>(s.p_, wc, wall, b, e, s.coef_table_, one, s.params.dt)
+                : wall_loop<F, R, D, false>(s.p_, wc, wall, b, e, s.coef_table_, one, s.params.dt));
   }
+  return f2_max;
 }
 
 namespace {
 template <bool F, bool R, bool D>
 struct KernelTable {
-  static void pairs(Simulation& s, std::ptrdiff_t a, std::ptrdiff_t b) {
-    pair_kernel_impl<F, R, D>(s, a, b);
+  static double pairs(Simulation& s, std::ptrdiff_t a, std::ptrdiff_t b) {
+    return pair_kernel_impl<F, R, D>(s, a, b);
   }
-  static void wall(Simulation& s) { wall_kernel_impl<F, R, D>(s); }
+  static double wall(Simulation& s) { return wall_kernel_impl<F, R, D>(s); }
 };
 }  // namespace
 
@@ -362,11 +376,11 @@ void Simulation::choose_kernel() {
 
 void Simulation::pair_forces() {
   const auto [a, b] = partition_.mine(std::ptrdiff_t(p_.n_real));
-  pair_kernel_(*this, a, b);
+  thread_max_[std::size_t(omp_get_thread_num()) * kPad + kPairF2] = pair_kernel_(*this, a, b);
 }
 
 void Simulation::wall_forces() {
-  wall_kernel_(*this);
+  thread_max_[std::size_t(omp_get_thread_num()) * kPad + kWallF2] = wall_kernel_(*this);
 }
 
 void Simulation::wall_totals() {
@@ -473,14 +487,15 @@ void Simulation::gather_forces() {
 
 // The half kick of the spheres [a, b): v += h (f/m + g), w += h t/I, with Cundall's local
 // damping and global damping applied to f and t first; with Drift, then x += dt v and
-// rot += dt w, returning the largest squared displacement since the last rebuild. With
+// rot += dt w, returning the largest squared displacement since the last rebuild and the
+// largest squared speed after the kick (Kicked; zero without Drift). With
 // Close, the closing half kick of the step before (deferred by Simulation::run) comes first:
 // velocity Verlet's two half kicks on the same force, one after the other, in one pass
 // over the arrays instead of two (the same operations in the same order: the same bits).
 // Vectorised (`omp simd` over restrict pointers): the same operations in the same order as
 // a scalar loop, so the same bits.
 template <bool Damp, bool Drift, bool Close>
-double kick_range(ParticleStore& p, const SimulationParams& params, std::ptrdiff_t a,
+Kicked kick_range(ParticleStore& p, const SimulationParams& params, std::ptrdiff_t a,
                   std::ptrdiff_t b) {
   const double h = 0.5 * params.dt, dt = params.dt;
   const double gx = params.gravity.x(), gy = params.gravity.y(), gz = params.gravity.z();
@@ -517,8 +532,8 @@ double kick_range(ParticleStore& p, const SimulationParams& params, std::ptrdiff
     const double net = f + m_g;
     return f - (ld * std::abs(net) * double((v > 0) - (v < 0)) + gd * m * v);
   };
-  double max_d2 = 0.0;
-#pragma omp simd reduction(max : max_d2)
+  double max_d2 = 0.0, max_v2 = 0.0;
+#pragma omp simd reduction(max : max_d2, max_v2)
   for (std::ptrdiff_t q = a; q < b; ++q) {
     const double im = inv_m[q], ii = inv_i[q];
     const bool moves = im > 0.0, on_axis = flags[q] & kOnAxis;
@@ -565,31 +580,64 @@ double kick_range(ParticleStore& p, const SimulationParams& params, std::ptrdiff
       const double dx = xn - x0[q], dy = yn - y0[q], dz = zn - z0[q];
       const double d2 = dx * dx + dy * dy + dz * dz;
       max_d2 = d2 > max_d2 ? d2 : max_d2;
+      const double v2 = u0 * u0 + u1 * u1 + u2 * u2;
+      max_v2 = v2 > max_v2 ? v2 : max_v2;
     }
   }
-  return max_d2;
+  return Kicked{max_d2, max_v2};
 }
 
 template <bool Drift, bool Close>
-double kick_share(ParticleStore& p, const SimulationParams& params, const Partition& part) {
-  const auto [a, b] = part.mine(std::ptrdiff_t(p.n_real));
+Kicked kick_spheres(ParticleStore& p, const SimulationParams& params, std::ptrdiff_t a,
+                    std::ptrdiff_t b) {
   return params.local_damping > 0.0 || params.global_damping > 0.0
              ? kick_range<true, Drift, Close>(p, params, a, b)
              : kick_range<false, Drift, Close>(p, params, a, b);
 }
 
 void Simulation::half_kick() {
-  kick_share<false, false>(p_, params, partition_);
+  const auto [a, b] = partition_.mine(std::ptrdiff_t(p_.n_real));
+  kick_spheres<false, false>(p_, params, a, b);
+}
+
+Kicked Simulation::kick_drift_range(std::ptrdiff_t a, std::ptrdiff_t b) {
+  // With a closing half kick pending (Simulation::run), it goes first, in the same pass.
+  return kick_pending_ ? kick_spheres<true, true>(p_, params, a, b)
+                       : kick_spheres<true, false>(p_, params, a, b);
 }
 
 void Simulation::kick_drift() {
   // One pass over the calling thread's share: kick, then drift. No barrier: the loops after it
   // in the same region (the ghost refresh) read only this thread's spheres.
   // Per-thread maxima; the largest is exact whatever the partition.
-  // With a closing half kick pending (Simulation::run), it goes first, in the same pass.
-  thread_max_[omp_get_thread_num() * kPad] = kick_pending_
-                                                 ? kick_share<true, true>(p_, params, partition_)
-                                                 : kick_share<true, false>(p_, params, partition_);
+  const auto [a, b] = partition_.mine(std::ptrdiff_t(p_.n_real));
+  const Kicked k = kick_drift_range(a, b);
+  double* m = &thread_max_[std::size_t(omp_get_thread_num()) * kPad];
+  m[kDisp2] = k.d2;
+  m[kSpeed2] = k.v2;
+}
+
+void Simulation::fused_step_pass() {
+  // The calling thread's share in blocks of params.fused_block spheres: each block kicked and
+  // drifted, then the pairs of its spheres computed while their kinematics and forces are in
+  // the caches. Every j of a block's pairs is an earlier sphere (j < i, pair_list.hpp), moved
+  // by then; the reactions go only to earlier spheres, never to a block not yet kicked. The
+  // same operations in the same order as kick_drift() followed by pair_forces().
+  const auto [a, b] = partition_.mine(std::ptrdiff_t(p_.n_real));
+  const std::ptrdiff_t block = std::max<std::ptrdiff_t>(params.fused_block, 1);
+  Kicked k{0.0, 0.0};
+  double f2 = 0.0;
+  for (std::ptrdiff_t b0 = a; b0 < b; b0 += block) {
+    const std::ptrdiff_t b1 = std::min(b0 + block, b);
+    const Kicked kb = kick_drift_range(b0, b1);
+    k.d2 = std::max(k.d2, kb.d2);
+    k.v2 = std::max(k.v2, kb.v2);
+    f2 = std::max(f2, pair_kernel_(*this, b0, b1));
+  }
+  double* m = &thread_max_[std::size_t(omp_get_thread_num()) * kPad];
+  m[kDisp2] = k.d2;
+  m[kSpeed2] = k.v2;
+  m[kPairF2] = f2;
 }
 
 }  // namespace dem

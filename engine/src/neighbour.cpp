@@ -132,12 +132,14 @@ void Simulation::build_j_side(const std::vector<std::int32_t>& writer) {
         pairs_.j_index[fill[pj[k]]++] = std::int32_t(k);
 }
 
-bool Simulation::need_rebuild(double max_disp2) const {
+bool Simulation::need_rebuild(double max_disp2, bool ahead) const {
   if (rebuild_requested_) return true;
   const double half = 0.5 * params.skin;
   if (max_disp2 > half * half) return true;
   double wall_moved = 0.0;
-  for (const auto& w : walls) wall_moved = std::max(wall_moved, w.moved_since_build);
+  for (const auto& w : walls)  // ahead: as advance() will move it (the same expression)
+    wall_moved = std::max(wall_moved, ahead ? w.moved_since_build + params.dt * w.velocity.norm()
+                                            : w.moved_since_build);
   return wall_moved > 0.0 && std::sqrt(max_disp2) + wall_moved > params.skin;
 }
 
@@ -383,9 +385,47 @@ void Simulation::rebuild() {
   ++counters_.rebuilds;
   counters_.last_rebuild_step = counters_.step;
 
-  // 9. The pair loop's variant, and the thread halo of the new pairs.
+  // 9. The pair loop's variant, the fused step's bounds, and the thread halo of the new pairs.
   choose_pair_loop();
+  measure_fusion_bounds();
   build_thread_halo();
+}
+
+bool Simulation::fusion_safe() const {
+  // This step's two half kicks on the last step's force F (the closing one of the last step,
+  // done or deferred, and this step's opening one) change a sphere's velocity by at most
+  // dt/2 ((1 + ld)(|F| im + |g|) + gd |v|) each: Cundall's local damping adds at most
+  // ld |F + m g| and global damping gd m |v| to the force (kick_range). And |F| is at most
+  // the sphere's pair count times the largest pair force plus its wall candidates' count
+  // times the largest wall force; no ghosts and no force contributor in a fused step.
+  const double dt = params.dt, h = 0.5 * dt;
+  const double ld = params.local_damping, gd = params.global_damping;
+  const double f =
+      touch_max_ * std::sqrt(largest(kPairF2)) + wall_touch_max_ * std::sqrt(largest(kWallF2));
+  const double alpha = (1.0 + ld) * (f * inv_mass_max_ + params.gravity.norm());
+  const double grow = 1.0 + h * gd, v = std::sqrt(largest(kSpeed2));
+  const double u = (v * grow + h * alpha) * grow + h * alpha;
+  // The drift then moves it by at most dt u; the margin covers the rounding.
+  const double d = (std::sqrt(max_disp2_) + dt * u) * (1.0 + 1e-9);
+  return !need_rebuild(d * d, true);
+}
+
+void Simulation::measure_fusion_bounds() {
+  const std::size_t nr = p_.n_real;
+  std::vector<std::int32_t> touches(p_.total(), 0);
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    ++touches[pairs_.i[k]];
+    ++touches[pairs_.j[k]];
+  }
+  touch_max_ = 0;
+  wall_touch_max_ = 0;
+  inv_mass_max_ = 0.0;
+  const auto& wb = wall_contacts_.p_begin;
+  for (std::size_t q = 0; q < nr; ++q) {
+    touch_max_ = std::max(touch_max_, int(touches[q]));
+    if (q + 1 < wb.size()) wall_touch_max_ = std::max(wall_touch_max_, int(wb[q + 1] - wb[q]));
+    inv_mass_max_ = std::max(inv_mass_max_, p_.inv_mass[q]);
+  }
 }
 
 void Simulation::choose_pair_loop() {

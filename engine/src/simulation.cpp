@@ -187,10 +187,14 @@ int Simulation::team_size() const {
   return std::min(want, omp_get_max_threads());
 }
 
-double Simulation::largest_displacement2() const {
+double Simulation::largest(Stat s) const {
   double m = 0.0;
-  for (std::size_t t = 0; t < thread_max_.size(); t += kPad) m = std::max(m, thread_max_[t]);
+  for (std::size_t t = 0; t < thread_max_.size(); t += kPad) m = std::max(m, thread_max_[t + s]);
   return m;
+}
+
+double Simulation::largest_displacement2() const {
+  return largest(kDisp2);
 }
 
 void Simulation::sync() {
@@ -205,7 +209,7 @@ void Simulation::forces_in_region() {
   const bool timed = halo_team_ > 1 && params.balance_threads;
   // From the region's start on the master, so that a thread that starts late counts it.
   const double t0 = region_start_;
-  pair_forces();
+  if (!pairs_done_) pair_forces();  // the fused step computed them
   export_forces();
   mark_phase(Phase::Contact);
   if (!walls.empty()) {
@@ -229,6 +233,8 @@ void Simulation::forces_in_region() {
 
 void Simulation::ensure_thread_halo() {
   if (halo_team_ != team_size()) build_thread_halo();
+  const std::size_t slots = std::size_t(team_size()) * kPad;
+  if (thread_max_.size() != slots) thread_max_.assign(slots, 0.0);
 }
 
 void Simulation::run_phase(Phase ph) {
@@ -279,28 +285,38 @@ void Simulation::step() {
   advance(true);
 }
 
-void Simulation::advance(bool close) {
+void Simulation::advance(bool close, bool may_fuse) {
   if (!initialised_) initialise();
   ensure_thread_halo();
-  thread_max_.assign(std::size_t(team_size()) * kPad, 0.0);
+  // The fused step: one thread, nothing between the drift and the forces that needs every
+  // sphere moved first (ghosts, a halo, force contributors), and no rebuild possible.
+  pairs_done_ = may_fuse && params.fused_block > 0 && team_size() == 1 && p_.n_ghost == 0 &&
+                contributors_.empty() && fusion_safe();
+  std::fill(thread_max_.begin(), thread_max_.end(), 0.0);
   mark_ = PhaseTimers::clock::now();
 #pragma omp parallel num_threads(team_size())
   {
-    // Each thread moves its share of the spheres and then their ghosts, with no barrier in
-    // between; the closing barrier of this region is the one the pair loop needs. (A
-    // rebuild below lists and refreshes the ghosts anew.)
-    kick_drift();  // with the step before's closing half kick when it was deferred
-    mark_phase(Phase::Integrate);
-    if (p_.n_ghost > 0) {
-      refresh_ghosts();
-      mark_phase(Phase::Periodic);
+    if (pairs_done_) {
+      fused_step_pass();
+      mark_phase(Phase::Fused);
+    } else {
+      // Each thread moves its share of the spheres and then their ghosts, with no barrier
+      // in between; the closing barrier of this region is the one the pair loop needs. (A
+      // rebuild below lists and refreshes the ghosts anew.)
+      kick_drift();  // with the step before's closing half kick when it was deferred
+      mark_phase(Phase::Integrate);
+      if (p_.n_ghost > 0) {
+        refresh_ghosts();
+        mark_phase(Phase::Periodic);
+      }
+      // After the ghosts: a halo slot may copy a ghost. (A rebuild below makes a new halo.)
+      refresh_halo();
+      mark_phase(Phase::Contact);
     }
-    // After the ghosts: a halo slot may copy a ghost. (A rebuild below makes a new halo.)
-    refresh_halo();
-    mark_phase(Phase::Contact);
   }
   mark_phase(Phase::Wait);  // the closing barrier
   kick_pending_ = false;
+  fused_steps_ += pairs_done_;
   const double max_d2 = largest_displacement2();
   for (auto& w : walls) {
     w.point += params.dt * w.velocity;
@@ -308,6 +324,10 @@ void Simulation::advance(bool close) {
   }
   max_disp2_ = max_d2;
   const bool rebuilt = need_rebuild(max_d2);
+  if (rebuilt && pairs_done_) {
+    pairs_done_ = false;
+    throw std::logic_error("fused step: a rebuild came due that fusion_safe() ruled out");
+  }
   if (rebuilt) {
     ScopedPhase sp(timers_, Phase::Neighbour);
     rebuild();
@@ -354,6 +374,7 @@ void Simulation::advance(bool close) {
     }
   }
   mark_phase(Phase::Wait);  // the closing barrier
+  pairs_done_ = false;
   if (failure) std::rethrow_exception(failure);
   kick_pending_ = !close;
   ++counters_.step;
@@ -377,9 +398,10 @@ void Simulation::run(std::uint64_t steps) {
     bool& flag;
     ~Restore() { flag = true; }
   } restore{keep_pair_forces_};
+  // From its second step on (the maxima of fusion_safe are this call's), a step may be fused.
   for (std::uint64_t s = 0; s < steps; ++s) {
     keep_pair_forces_ = keep || s + 1 == steps;
-    advance(!defer || s + 1 == steps);
+    advance(!defer || s + 1 == steps, defer && s > 0);
   }
 }
 

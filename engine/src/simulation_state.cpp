@@ -129,6 +129,7 @@ void Simulation::load_state(cereal::BinaryInputArchive& ar) {
                              "' in the checkpoint, '" + part_names(hooks_) + "' in the scene");
   core_state(ar);
   choose_pair_loop();
+  measure_fusion_bounds();
   build_thread_halo();
   for (auto& c : contributors_) c->load_state(ar);
   for (auto& h : hooks_) h->load_state(ar);

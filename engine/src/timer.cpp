@@ -18,6 +18,8 @@ std::string_view phase_name(Phase p) {
       return "membrane";
     case Phase::Integrate:
       return "integration";
+    case Phase::Fused:
+      return "fused kick, drift and contact";
     case Phase::Control:
       return "controllers";
     case Phase::Output:

@@ -158,6 +158,7 @@ void write_summary(const std::string& path, const Scene& scene, const RunResult&
   std::fprintf(f, "  \"wall_seconds\": %.6f,\n", r.wall_seconds);
   std::fprintf(f, "  \"particle_steps_per_second\": %.6e,\n", r.particle_steps_per_second);
   std::fprintf(f, "  \"neighbour_rebuilds\": %llu,\n", (unsigned long long)sim.counters().rebuilds);
+  std::fprintf(f, "  \"fused_steps\": %llu,\n", (unsigned long long)sim.fused_steps());
   std::fprintf(f, "  \"thread_split\": [");
   const std::vector<double> split = sim.thread_split();
   for (std::size_t t = 0; t < split.size(); ++t) std::fprintf(f, "%s%.4f", t ? ", " : "", split[t]);

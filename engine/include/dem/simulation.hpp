@@ -97,6 +97,17 @@ struct SimulationParams {
   // the shares instead (tests, benchmarks). The results are the same for any split.
   bool balance_threads = true;
   std::vector<double> thread_weights;
+  // The fused step (Simulation::run, one thread, no ghosts and no force contributor): the
+  // kick and drift and the pair loop in one pass over blocks of this many spheres, on the
+  // steps that cannot need a neighbour rebuild (Simulation::fusion_safe); 0: never. The
+  // same bits either way (docs/performance.md, 22 December 2026).
+  std::ptrdiff_t fused_block = 1024;
+};
+
+/// The kick-and-drift pass's maxima over its spheres: the squared displacement since the
+/// last rebuild and the squared speed after the kick.
+struct Kicked {
+  double d2, v2;
 };
 
 struct RunCounters {
@@ -177,6 +188,8 @@ class Simulation {
   bool prefetches_far() const { return prefetch_far_; }
   /// Whether the pair loop adds reactions itself (SimulationParams::add_reactions_from_spheres).
   bool pair_loop_adds_reactions() const { return add_reactions_; }
+  /// The steps run as fused steps (SimulationParams::fused_block) since the start.
+  std::uint64_t fused_steps() const { return fused_steps_; }
   /// Overrides the kernel chosen from the scene (for tests and benchmarks).
   void force_features(const KernelFeatures& f);
 
@@ -262,17 +275,31 @@ class Simulation {
   // Inside a parallel region (orphaned worksharing loops):
   void half_kick();  // the calling thread's share, no barrier
   /// Half kick and drift of the calling thread's share, no barrier; leaves the thread's
-  /// largest squared displacement since the rebuild in thread_max_.
+  /// largest squared displacement since the rebuild and speed in thread_max_.
   void kick_drift();
-  /// One step; with `close` false, its closing half kick is left to the next step's
-  /// kick_drift (kick_pending_), so that the state is settled only after a closing step.
-  void advance(bool close);
+  Kicked kick_drift_range(std::ptrdiff_t a, std::ptrdiff_t b);
+  /// kick_drift() and pair_forces() in one pass, block by block (the fused step).
+  void fused_step_pass();
+  /// Whether this step's kick and drift certainly leave every sphere within half the skin of
+  /// its position at the rebuild (and the walls within need_rebuild's limit), from the last
+  /// step's maxima (thread_max_): then no rebuild can come between the drift and the pair
+  /// loop, and the two may be fused.
+  bool fusion_safe() const;
+  /// The bounds fusion_safe uses that change only with the lists: the most pairs and wall
+  /// candidates of one sphere, the largest inverse mass (each rebuild and restart).
+  void measure_fusion_bounds();
+  /// One step; with may_fuse (run(), after a step of the same call), fused when
+  /// fusion_safe() and the scene allows (SimulationParams::fused_block). With `close` false, its
+  /// closing half kick is left to the next step's kick_drift (kick_pending_), so that the state is
+  /// settled only after a closing step.
+  void advance(bool close, bool may_fuse = false);
   void forces_in_region();
   void mark_phase(Phase p);  // master: adds the time since the last mark to phase p
   void sync();               // a barrier; the master's wait at it is charged to Phase::Wait
   double largest_displacement2() const;
   int team_size() const;
-  bool need_rebuild(double max_disp2) const;
+  /// With `ahead`, as the walls will be after this step's motion.
+  bool need_rebuild(double max_disp2, bool ahead = false) const;
   template <class A>
   void core_state(A& ar);
 
@@ -281,6 +308,7 @@ class Simulation {
   // The pair loop stores every pair's force (PairList::fx, fy, fz); false only inside run(),
   // for the steps whose pair forces nothing reads.
   bool keep_pair_forces_ = true;
+  bool pairs_done_ = false;  // this step is fused: its pair forces are computed (advance)
   PairList pairs_;
   WallContactList wall_contacts_;
   std::unique_ptr<GhostSource> ghosts_;
@@ -294,7 +322,16 @@ class Simulation {
   bool rebuild_requested_ = false;
   double max_disp2_ = 0.0;
   static constexpr int kPad = 8;  // one cache line per thread
+  // Per thread, at [t * kPad + stat]: this step's largest squared displacement since the
+  // rebuild, speed after the kick, pair force and wall-contact force (the skin check and
+  // fusion_safe's bound).
+  enum Stat : int { kDisp2, kSpeed2, kPairF2, kWallF2 };
   std::vector<double> thread_max_;
+  double largest(Stat s) const;  // over the threads
+  int touch_max_ = 0;            // measure_fusion_bounds()
+  int wall_touch_max_ = 0;
+  double inv_mass_max_ = 0.0;
+  std::uint64_t fused_steps_ = 0;
   // The spheres' split among the threads (partition.hpp), and each thread's time in the
   // force pass's loops (not at its barrier) over busy_steps_ steps since the last split.
   Partition partition_;
@@ -321,13 +358,14 @@ class Simulation {
   // The force-tail slots that thread t fills: [export_begin_[t], export_begin_[t+1]).
   std::vector<std::int32_t> export_begin_;
   // The pair loop over the i rows of the spheres [a, b).
-  using PairKernel = void (*)(Simulation&, std::ptrdiff_t, std::ptrdiff_t);
+  // Both kernels return their largest squared contact force.
+  using PairKernel = double (*)(Simulation&, std::ptrdiff_t, std::ptrdiff_t);
   PairKernel pair_kernel_ = nullptr;
   template <bool F, bool R, bool D>
-  friend void pair_kernel_impl(Simulation&, std::ptrdiff_t, std::ptrdiff_t);
+  friend double pair_kernel_impl(Simulation&, std::ptrdiff_t, std::ptrdiff_t);
   template <bool F, bool R, bool D>
-  friend void wall_kernel_impl(Simulation&);
-  using WallKernel = void (*)(Simulation&);
+  friend double wall_kernel_impl(Simulation&);
+  using WallKernel = double (*)(Simulation&);
   WallKernel wall_kernel_ = nullptr;
 };
 

@@ -14,6 +14,7 @@ enum class Phase : int {
   Periodic,   // ghost refresh and force return across the periodic wedge
   Membrane,   // membrane forces and updates
   Integrate,  // velocity Verlet
+  Fused,      // the fused step's kick, drift and pair kernel in one pass (Simulation::run)
   Control,    // platen controllers
   Output,     // time series, dumps, checks
   Wait,       // the master thread waiting at a barrier for the others (load imbalance)
