@@ -177,28 +177,35 @@ namespace {
 // the pair loop adding the reactions on earlier spheres itself (`adds`) or the gather all.
 template <class Setup>
 std::vector<double> run_team(Setup setup, int threads, const std::vector<double>& weights,
-                             bool adds, int steps) {
+                             bool adds, int steps, bool fuse = true) {
   omp_set_num_threads(threads);
   Simulation s;
   setup(s);
   s.params.min_particles_per_thread = 1;
   s.params.thread_weights = weights;
   s.params.add_reactions_from_spheres = adds ? 0 : std::size_t(1) << 40;
+  if (!fuse) s.params.fused_block = 0;
   s.initialise();
   s.run(steps);
   EXPECT_EQ(s.pair_loop_adds_reactions(), adds);
+  // Fused steps where the scene allows them (no ghosts): most of them.
+  if (!fuse) {
+    EXPECT_EQ(s.fused_steps(), 0u);
+  } else if (s.particles().n_ghost == 0) {
+    EXPECT_GT(s.fused_steps(), std::uint64_t(steps) / 2);
+  }
   omp_set_num_threads(omp_get_num_procs());
   return state_and_wall_bits(s);
 }
 
 template <class Setup>
 void expect_teams_change_nothing(Setup setup, int steps) {
-  const auto one = run_team(setup, 1, {}, false, steps);  // the gather adds every reaction
+  // One thread, the gather adding every reaction, no fused step.
+  const auto one = run_team(setup, 1, {}, false, steps, false);
   const std::vector<std::pair<int, std::vector<double>>> teams = {
       {1, {}}, {2, {}}, {2, {0.8, 0.2}}, {3, {}}, {3, {0.2, 0.5, 0.3}}};
   for (const bool adds : {true, false})
     for (const auto& [threads, weights] : teams) {
-      if (!adds && threads == 1) continue;
       const auto other = run_team(setup, threads, weights, adds, steps);
       ASSERT_EQ(other.size(), one.size());
       EXPECT_EQ(std::memcmp(other.data(), one.data(), one.size() * sizeof(double)), 0)
@@ -211,8 +218,9 @@ void expect_teams_change_nothing(Setup setup, int steps) {
 // The pair loop adds a reaction itself (from add_reactions_from_spheres spheres on) only on
 // an earlier sphere of its own thread; the gather adds the others (a ghost's, another
 // thread's, and from a sphere on the axis, which comes first in its pairs whatever its
-// index), or all of them. Every team, split and choice must give the bits of one thread with
-// the gather adding all: in a box of walls, and in a periodic wedge (ghosts, spheres on the
+// index), or all of them. Every team, split and choice, with fused steps (in the box: each
+// thread's halo spheres moved first), must give the bits of one thread with the gather adding
+// all and no fused step: in a box of walls, and in a periodic wedge (ghosts, spheres on the
 // axis).
 TEST(KernelVariants, ReactionsAddUpTheSameForAnyTeam) {
   expect_teams_change_nothing([](Simulation& s) { boxed_cloud(s, 0.3, 0.5, 12, 0.002, 0.003, 4); },
