@@ -100,10 +100,9 @@ TEST(Determinism, RunFusingTheKicksEqualsStepByStep) {
 
 // The fused step (kick, drift and pair loop block by block, on the steps that cannot need a
 // rebuild) gives the bits of the separate passes, with the reactions added by the gather or
-// by the pair loop, in blocks of one sphere, a few and many, with and without damping, at 1,
-// 2 and 3 threads (lopsided splits: the halo's spheres are moved first). The cloud falls and
-// is compressed: the lists are rebuilt often, so fusion_safe() must tell the steps apart, and
-// a step it let through that then needed a rebuild would throw.
+// by the pair loop, in blocks of one sphere, a few and many, with and without damping. The
+// cloud falls and is compressed: the lists are rebuilt often, so fusion_safe() must tell the
+// steps apart, and a step it let through that then needed a rebuild would throw.
 TEST(Determinism, FusedStepsGiveTheBitsOfSeparatePasses) {
   for (double damping : {0.0, 0.3})
     for (bool add : {false, true}) {
@@ -111,21 +110,17 @@ TEST(Determinism, FusedStepsGiveTheBitsOfSeparatePasses) {
       const auto ref = run_state(1, 1500, damping, {}, Fusion{0, add}, &separate);
       EXPECT_EQ(separate.fused, 0u);
       EXPECT_GE(separate.rebuilds, 10u) << "the scene should rebuild often";
-      for (const std::vector<double>& w : {std::vector<double>{}, std::vector<double>{0.3, 0.7},
-                                           std::vector<double>{0.5, 0.1, 0.4}})
-        for (std::ptrdiff_t block : {1, 7, 1024}) {
-          const int threads = w.empty() ? 1 : int(w.size());
-          const auto other = run_state(threads, 1500, damping, w, Fusion{block, add}, &fused);
-          ASSERT_EQ(ref.size(), other.size());
-          EXPECT_EQ(std::memcmp(ref.data(), other.data(), ref.size() * sizeof(double)), 0)
-              << threads << " threads, blocks of " << block << ", damping " << damping
-              << ", pair loop adds " << add;
-          EXPECT_EQ(fused.rebuilds, separate.rebuilds);
-          // Every step but the first of the call, those with a rebuild and those next to one
-          // is fused.
-          EXPECT_GT(fused.fused, 1500 - 1 - 4 * separate.rebuilds) << threads << " threads";
-          EXPECT_LT(fused.fused, 1500 - separate.rebuilds);
-        }
+      for (std::ptrdiff_t block : {1, 7, 1024}) {
+        const auto other = run_state(1, 1500, damping, {}, Fusion{block, add}, &fused);
+        ASSERT_EQ(ref.size(), other.size());
+        EXPECT_EQ(std::memcmp(ref.data(), other.data(), ref.size() * sizeof(double)), 0)
+            << "blocks of " << block << ", damping " << damping << ", pair loop adds " << add;
+        EXPECT_EQ(fused.rebuilds, separate.rebuilds);
+        // Every step but the first of the call, those with a rebuild and those next to one
+        // is fused.
+        EXPECT_GT(fused.fused, 1500 - 1 - 4 * separate.rebuilds) << "blocks of " << block;
+        EXPECT_LT(fused.fused, 1500 - separate.rebuilds);
+      }
     }
 }
 

@@ -188,8 +188,8 @@ std::vector<double> run_team(Setup setup, int threads, const std::vector<double>
   s.initialise();
   s.run(steps);
   EXPECT_EQ(s.pair_loop_adds_reactions(), adds);
-  // Fused steps where the scene allows them (no ghosts): most of them.
-  if (!fuse) {
+  // Fused steps where the scene allows them (one thread, no ghosts): most of them.
+  if (!fuse || threads > 1) {
     EXPECT_EQ(s.fused_steps(), 0u);
   } else if (s.particles().n_ghost == 0) {
     EXPECT_GT(s.fused_steps(), std::uint64_t(steps) / 2);
@@ -218,10 +218,9 @@ void expect_teams_change_nothing(Setup setup, int steps) {
 // The pair loop adds a reaction itself (from add_reactions_from_spheres spheres on) only on
 // an earlier sphere of its own thread; the gather adds the others (a ghost's, another
 // thread's, and from a sphere on the axis, which comes first in its pairs whatever its
-// index), or all of them. Every team, split and choice, with fused steps (in the box: each
-// thread's halo spheres moved first), must give the bits of one thread with the gather adding
-// all and no fused step: in a box of walls, and in a periodic wedge (ghosts, spheres on the
-// axis).
+// index), or all of them. Every team, split and choice (and one thread with fused steps) must
+// give the bits of one thread with the gather adding all and no fused step: in a box of
+// walls, and in a periodic wedge (ghosts, spheres on the axis).
 TEST(KernelVariants, ReactionsAddUpTheSameForAnyTeam) {
   expect_teams_change_nothing([](Simulation& s) { boxed_cloud(s, 0.3, 0.5, 12, 0.002, 0.003, 4); },
                               300);

@@ -621,54 +621,23 @@ void Simulation::fused_step_pass() {
   // The calling thread's share in blocks of params.fused_block spheres: each block kicked and
   // drifted, then the pairs of its spheres computed while their kinematics and forces are in
   // the caches. Every j of a block's pairs is an earlier sphere (j < i, pair_list.hpp), moved
-  // by then, or another thread's, read at its halo copy; the reactions go only to earlier
-  // spheres of the thread, never to a block not yet kicked. The same operations in the same
-  // order as kick_drift() followed by pair_forces().
+  // by then; the reactions go only to earlier spheres, never to a block not yet kicked. The
+  // same operations in the same order as kick_drift() followed by pair_forces().
   const auto [a, b] = partition_.mine(std::ptrdiff_t(p_.n_real));
-  const int t = omp_get_thread_num();
   const std::ptrdiff_t block = std::max<std::ptrdiff_t>(params.fused_block, 1);
   Kicked k{0.0, 0.0};
-  auto kick = [&](std::ptrdiff_t q0, std::ptrdiff_t q1) {
-    if (q1 <= q0) return;
-    const Kicked kb = kick_drift_range(q0, q1);
-    k.d2 = std::max(k.d2, kb.d2);
-    k.v2 = std::max(k.v2, kb.v2);
-  };
-  // With a team, the spheres of this share that other threads' pairs read (its halo sources,
-  // ascending; the group padded with repeats) go first, run by run of consecutive indices,
-  // and are copied to their halo slots before the others' pair loops start; the blocks skip
-  // them.
-  const std::int32_t *src = nullptr, *src_end = nullptr;
-  if (p_.n_halo > 0) {
-    src = p_.halo_source.data() + halo_begin_[t];
-    src_end = p_.halo_source.data() + halo_begin_[t + 1];
-    for (const std::int32_t* s = src; s < src_end;) {
-      const std::ptrdiff_t q0 = *s;
-      std::ptrdiff_t q1 = q0 + 1;
-      for (++s; s < src_end && *s <= q1; ++s) q1 = std::max<std::ptrdiff_t>(q1, *s + 1);
-      kick(q0, q1);
-    }
-    refresh_halo();
-    sync();
-  }
   double f2 = 0.0;
-  const std::int32_t* s = src;
   for (std::ptrdiff_t b0 = a; b0 < b; b0 += block) {
     const std::ptrdiff_t b1 = std::min(b0 + block, b);
-    std::ptrdiff_t q = b0;
-    for (; s < src_end && *s < b1; ++s) {
-      kick(q, *s);
-      q = std::max<std::ptrdiff_t>(q, *s + 1);
-    }
-    kick(q, b1);
+    const Kicked kb = kick_drift_range(b0, b1);
+    k.d2 = std::max(k.d2, kb.d2);
+    k.v2 = std::max(k.v2, kb.v2);
     f2 = std::max(f2, pair_kernel_(*this, b0, b1));
   }
-  double* m = &thread_max_[std::size_t(t) * kPad];
+  double* m = &thread_max_[std::size_t(omp_get_thread_num()) * kPad];
   m[kDisp2] = k.d2;
   m[kSpeed2] = k.v2;
   m[kPairF2] = f2;
-  if (halo_team_ > 1 && params.balance_threads)  // the pair loop's time, for split_spheres
-    thread_busy_[std::size_t(t) * kPad] += omp_get_wtime() - region_start_;
 }
 
 }  // namespace dem

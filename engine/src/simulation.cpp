@@ -288,14 +288,12 @@ void Simulation::step() {
 void Simulation::advance(bool close, bool may_fuse) {
   if (!initialised_) initialise();
   ensure_thread_halo();
-  // The fused step: nothing between the drift and the forces that needs every sphere moved
-  // first (ghosts, force contributors), no rebuild possible, and no new split of the spheres
-  // due (which would change, after the pair loop, which reactions the gather adds).
-  pairs_done_ = may_fuse && params.fused_block > 0 && p_.n_ghost == 0 && contributors_.empty() &&
-                !split_due() && fusion_safe();
+  // The fused step: one thread, nothing between the drift and the forces that needs every
+  // sphere moved first (ghosts, a halo, force contributors), and no rebuild possible.
+  pairs_done_ = may_fuse && params.fused_block > 0 && team_size() == 1 && p_.n_ghost == 0 &&
+                contributors_.empty() && fusion_safe();
   std::fill(thread_max_.begin(), thread_max_.end(), 0.0);
   mark_ = PhaseTimers::clock::now();
-  region_start_ = omp_get_wtime();
 #pragma omp parallel num_threads(team_size())
   {
     if (pairs_done_) {
@@ -333,7 +331,7 @@ void Simulation::advance(bool close, bool may_fuse) {
   if (rebuilt) {
     ScopedPhase sp(timers_, Phase::Neighbour);
     rebuild();
-  } else if (!pairs_done_ && split_due()) {
+  } else if (split_due()) {
     ScopedPhase sp(timers_, Phase::Neighbour);
     build_thread_halo();  // a new split of the spheres, and the halo and schedule for it
   }
