@@ -233,7 +233,7 @@ double pair_kernel_impl(Simulation& s, std::ptrdiff_t a, std::ptrdiff_t b) {
   auto run = [&]<bool Multi, bool Uniform>() {
     return pair_loop<F, R, D, Multi, Uniform>(s.p_, s.pairs_, s.params.dt, s.coef_table_,
                                               s.sphere_material_, s.uniform_, s.prefetch_far_,
-                                              s.add_reactions_, s.keep_pair_forces_, a, b);
+                                              s.add_reactions_, s.results_read_, a, b);
   };
   const bool multi = s.sphere_material_ < 0, uniform = s.uniform_.on;
   if (multi)

@@ -218,7 +218,7 @@ void Simulation::forces_in_region() {
   }
   const double t1 = timed ? omp_get_wtime() : 0.0;
   sync();
-  if (!walls.empty()) {
+  if (!walls.empty() && results_read_) {
     wall_totals();  // one thread per wall, no barrier: only the step hooks read the totals
     mark_phase(Phase::Walls);
   }
@@ -390,17 +390,18 @@ void Simulation::run(std::uint64_t steps) {
   // closing half kick is deferred into the next step's opening kick and drift (one pass over
   // the sphere arrays fewer per step; the same bits), and only the last one is done in place.
   // Nor does anything read the pair forces but the step's own gather, unless a force
-  // contributor does (the membrane's radial stress: contact_virial): the pair loop stores
-  // only those the gather reads, and all of them in the last step.
+  // contributor does (the membrane's radial stress: contact_virial), or the walls' totals:
+  // the pair loop stores only the forces the gather reads, and the walls' totals are summed
+  // only in the last step (results_read_).
   const bool defer = hooks_.empty();
   const bool keep = !defer || !contributors_.empty();
-  struct Restore {  // the steps after run store every pair's force, also after a step threw
+  struct Restore {  // the steps after run store every result, also after a step threw
     bool& flag;
     ~Restore() { flag = true; }
-  } restore{keep_pair_forces_};
+  } restore{results_read_};
   // From its second step on (the maxima of fusion_safe are this call's), a step may be fused.
   for (std::uint64_t s = 0; s < steps; ++s) {
-    keep_pair_forces_ = keep || s + 1 == steps;
+    results_read_ = keep || s + 1 == steps;
     advance(!defer || s + 1 == steps, defer && s > 0);
   }
 }

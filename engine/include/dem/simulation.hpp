@@ -305,9 +305,10 @@ class Simulation {
 
   ParticleStore p_;
   bool kick_pending_ = false;  // the last step's closing half kick is deferred (run())
-  // The pair loop stores every pair's force (PairList::fx, fy, fz); false only inside run(),
-  // for the steps whose pair forces nothing reads.
-  bool keep_pair_forces_ = true;
+  // Something reads this step's contact results: every pair's force (PairList::fx, fy, fz),
+  // which the pair loop then stores, and the walls' totals (PlanarWall::force, torque,
+  // contacts), then summed; false only inside run(), for the steps whose results nothing reads.
+  bool results_read_ = true;
   bool pairs_done_ = false;  // this step is fused: its pair forces are computed (advance)
   PairList pairs_;
   WallContactList wall_contacts_;
