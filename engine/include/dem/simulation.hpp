@@ -85,10 +85,11 @@ struct SimulationParams {
   // From this many spheres (with ghosts) on, the pair loop adds the reaction on an earlier
   // sphere of its thread itself; below, the gather adds every reaction (the same order, so
   // the same bits). Measured: at 256k spheres the pair loop's adding saves 17-27% of the
-  // step (the pair forces and j-torques stay out of memory); below, the two are within the
-  // noise (4k box: 3% ahead; the default triaxial scene, 3,850 spheres at 2 threads: 4.5%
-  // behind, one pair of runs; docs/performance.md, 18 December 2026, fifth session).
-  std::size_t add_reactions_from_spheres = 32768;
+  // step (the pair forces and j-torques stay out of memory; 18 December 2026, fifth
+  // session); since the fused step it is ahead at 4k too (9% at 1 thread, 3% at 2) and in
+  // two of three pairs of default triaxial runs (4% on average; docs/performance.md,
+  // 22 December 2026), so it is always on by default. The gather-only path stays for tests.
+  std::size_t add_reactions_from_spheres = 0;
   // The split of the spheres among the threads, set with the thread halo (at each neighbour
   // rebuild, and between rebuilds when a thread's time is 2% above the mean over 200 steps):
   // with balance_threads, each thread's share moves half the way to its measured speed in
