@@ -405,9 +405,10 @@ bool Simulation::fusion_safe() const {
   const double alpha = (1.0 + ld) * (f * inv_mass_max_ + params.gravity.norm());
   const double grow = 1.0 + h * gd, v = std::sqrt(largest(kSpeed2));
   const double u = (v * grow + h * alpha) * grow + h * alpha;
-  // The drift then moves it by at most dt u; the margin covers the rounding.
+  // The drift then moves it by at most dt u; the margin covers the rounding. A state gone
+  // non-finite is left to the unfused step (and the stability checks).
   const double d = (std::sqrt(max_disp2_) + dt * u) * (1.0 + 1e-9);
-  return !need_rebuild(d * d, true);
+  return std::isfinite(d) && !need_rebuild(d * d, true);
 }
 
 void Simulation::measure_fusion_bounds() {
