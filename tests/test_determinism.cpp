@@ -18,7 +18,7 @@ struct RunStats {
 };
 
 // The fused step's settings: spheres per block (SimulationParams::fused_block), and the pair
-// loop adding the reactions itself (otherwise the gather, as below 32,768 spheres).
+// loop adding the reactions itself (otherwise the gather adds every reaction).
 struct Fusion {
   std::ptrdiff_t block = 1024;
   bool add_reactions = false;
@@ -45,7 +45,7 @@ std::vector<double> run_state(int threads, std::uint64_t chunk = 1500, double da
   s.params.local_damping = damping;
   s.params.global_damping = 10 * damping;
   s.params.fused_block = fusion.block;
-  if (fusion.add_reactions) s.params.add_reactions_from_spheres = 0;
+  s.params.add_reactions_from_spheres = fusion.add_reactions ? 0 : std::size_t(1) << 40;
   if (chunk == 0)
     for (int k = 0; k < 1500; ++k) s.step();
   else
@@ -57,6 +57,7 @@ std::vector<double> run_state(int threads, std::uint64_t chunk = 1500, double da
     for (std::size_t t = 0; t < split.size() && t < weights.size(); ++t)
       EXPECT_NEAR(split[t], weights[t] / sum, 0.01) << "thread " << t;
   }
+  EXPECT_EQ(s.pair_loop_adds_reactions(), fusion.add_reactions);
   if (stats) *stats = RunStats{s.fused_steps(), s.counters().rebuilds};
   const auto& p = s.particles();
   std::vector<double> out;

@@ -53,7 +53,7 @@ constexpr std::ptrdiff_t kPairBlock = 512;
 // so R*, m* and the radii are loop constants, computed by the same expressions (the same
 // bits as reading them per pair), and the loop reads no radius or mass.
 //
-// Returns the largest squared pair force of the loop (the fused step's bound, step_bound()).
+// Returns the largest squared pair force of the loop (the fused step's bound, fusion_safe()).
 template <bool F, bool R, bool D, bool Multi, bool Uniform>
 double pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, std::int32_t one,
                  const UniformSpheres& u, bool prefetch_far, bool add_reactions, bool keep_all,

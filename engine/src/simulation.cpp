@@ -193,10 +193,6 @@ double Simulation::largest(Stat s) const {
   return m;
 }
 
-double Simulation::largest_displacement2() const {
-  return largest(kDisp2);
-}
-
 void Simulation::sync() {
 #pragma omp barrier
   mark_phase(Phase::Wait);
@@ -317,7 +313,7 @@ void Simulation::advance(bool close, bool may_fuse) {
   mark_phase(Phase::Wait);  // the closing barrier
   kick_pending_ = false;
   fused_steps_ += pairs_done_;
-  const double max_d2 = largest_displacement2();
+  const double max_d2 = largest(kDisp2);
   for (auto& w : walls) {
     w.point += params.dt * w.velocity;
     w.moved_since_build += params.dt * w.velocity.norm();

@@ -297,7 +297,6 @@ class Simulation {
   void forces_in_region();
   void mark_phase(Phase p);  // master: adds the time since the last mark to phase p
   void sync();               // a barrier; the master's wait at it is charged to Phase::Wait
-  double largest_displacement2() const;
   int team_size() const;
   /// With `ahead`, as the walls will be after this step's motion.
   bool need_rebuild(double max_disp2, bool ahead = false) const;
