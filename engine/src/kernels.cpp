@@ -179,6 +179,8 @@ double pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, 
         if (std::abs(j - i) < kFar) continue;
         for (const double* v : {a.x, a.y, a.z, a.vx, a.vy, a.vz, a.wx, a.wy, a.wz})
           __builtin_prefetch(v + j);
+        if (add_reactions && j < i)  // and for writing, the lines its reaction goes to
+          for (double* v : {pfx, pfy, pfz, ptx, pty, ptz}) __builtin_prefetch(v + j, 1);
       }
     }
     // The block's i sides, sphere by sphere (a sphere's pairs may span blocks).
