@@ -103,6 +103,32 @@ Impact sphere_wall(double E, double nu, double rho, double R, const Vec3& v, dou
   return run_impact(s, overlap, force, 1);
 }
 
+// Test 8: a sphere falling on a sphere of 5 R and 1000 times its density, at rest, of the same
+// elastic constants (the paper's case B).
+Impact sphere_on_big_sphere(double E, double nu, double rho, double R, double v, double e,
+                            double mu, double dt, const Vec3& w) {
+  Simulation s;
+  const auto m = add_material(s, "m", E, nu, rho);
+  const auto big = add_material(s, "big", E, nu, 1000 * rho);
+  s.materials.set_default(mu, e);
+  s.params.dt = dt;
+  s.params.skin = 0.2 * R;
+  s.add_particle(1, Vec3(0, 0, R), R, m, Vec3(0, 0, -v), w);
+  s.add_particle(2, Vec3(0, 0, -5 * R), 5 * R, big, Vec3::Zero(), Vec3::Zero());
+  auto overlap = [&] {
+    const auto& p = s.particles();
+    const std::size_t a = s.index_of_id(1), b = s.index_of_id(2);
+    return 6 * R - std::abs(p.z[a] - p.z[b]);
+  };
+  auto force = [&] { return std::abs(s.pairs().fz.size() ? s.pairs().fz[0] : 0.0); };
+  return run_impact(s, overlap, force, 1);
+}
+
+// Test 6 / 8: beta = -(v_y' + R w_x') / (R w) of a sphere with spin w about x.
+double beta_of(const Impact& r, double R, double w) {
+  return -(r.v_after.y() + R * r.w_after.x()) / (R * w);
+}
+
 void expect_rel(double got, double want, double tol, const char* what) {
   EXPECT_NEAR(got, want, tol * std::abs(want)) << what;
 }
@@ -180,6 +206,50 @@ TEST(ChungOoi, Test4ObliqueImpactGrossSliding) {
     // A sphere sliding in +x under friction spins up about +y.
     expect_rel(r.w_after.y(), w_lim, 0.02, "rebound spin");
     EXPECT_NEAR(r.v_after.z() / -v0.z(), e, 0.01 * e);
+  }
+}
+
+// Test 5: 0.01 mm steel spheres at v_n = 5 m/s; where the contact slides throughout
+// (psi1 = v_t / (mu v_n) >= 7), the rebound spin is -2.5 (1 + e) mu v_n / R and the contact
+// point leaves at v_t - 3.5 mu (1 + e) v_n. (1% and 0.02: the torque arm is R - delta/2, and
+// delta / 2R = 0.3% at the peak.) In partial slip the spin stays between 0 and the limit.
+TEST(ChungOoi, Test5TinySpheresGrossSlidingLimits) {
+  const double E = 2.08e11, nu = 0.30, rho = 7850, R = 1e-5, vn = 5.0, mu = 0.3;
+  const double dt = 9.5e-12;  // about a 4,000th of the contact
+  for (double vt : {1.5, 12.0, 21.0}) {
+    SCOPED_TRACE("v_t " + std::to_string(vt));
+    const Impact r = sphere_wall(E, nu, rho, R, Vec3(vt, 0, -vn), 1.0, mu, dt);
+    const double psi1 = vt / (mu * vn), spin = -R * r.w_after.y() / (mu * vn);
+    const double psi2 = (r.v_after.x() - R * r.w_after.y()) / (mu * r.v_after.z());
+    EXPECT_NEAR(r.v_after.z(), vn, 1e-6 * vn);  // e = 1
+    if (psi1 >= 7) {
+      expect_rel(spin, -5.0, 0.01, "normalised rebound spin");
+      EXPECT_NEAR(psi2, psi1 - 7.0, 0.02);
+    } else {
+      EXPECT_LT(spin, 0.0);
+      EXPECT_GT(spin, -5.0);
+    }
+  }
+}
+
+// Test 6: where the spinning sphere's contact point slides throughout (x = 3.5 mu (1 + e)
+// v_n / (R w) < 1), beta is x - 1; test 8 (the same on a sphere of 5 R, 1000 times denser):
+// the rigid-body limits do not depend on what is hit, and the Mindlin ratio k_t / k_n is the
+// same for a rigid plane and for two spheres of one material, so beta repeats test 6's.
+TEST(ChungOoi, Test6And8SpinningSphereOnAPlaneAndOnASphere) {
+  const double E = 7.0e10, nu = 0.33, rho = 2700, R = 0.1, vn = 0.2, e = 0.5, mu = 0.4;
+  for (double w : {0.3, 2.0, 6.0, 21.0}) {
+    SCOPED_TRACE("spin " + std::to_string(w));
+    const Impact plane = sphere_wall(E, nu, rho, R, Vec3(0, 0, -vn), e, mu, 1e-7, Vec3(w, 0, 0));
+    const Impact big = sphere_on_big_sphere(E, nu, rho, R, vn, e, mu, 1e-7, Vec3(w, 0, 0));
+    const double x = 3.5 * mu * (1 + e) * vn / (R * w);
+    const double b6 = beta_of(plane, R, w), b8 = beta_of(big, R, w);
+    if (x < 1) {
+      EXPECT_NEAR(b6, x - 1, 1e-3);
+    }
+    EXPECT_LE(b6, e + 1e-9);  // never above the sticking limit
+    EXPECT_NEAR(b8, b6, 1e-3);
+    EXPECT_NEAR(big.v_after.z(), e * vn, 0.01 * e * vn);
   }
 }
 

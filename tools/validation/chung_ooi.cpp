@@ -11,10 +11,14 @@
 //   test3.csv             measured vs input coefficient of restitution
 //   test4.csv             oblique impact: e_t, rebound spin and angle vs incidence
 //   test4_ref_angles.csv  the same at the paper's angles 5, 10, ..., 85 degrees
+//   test5.csv             oblique impacts of tiny spheres at constant normal speed: the
+//                         normalised rebound spin and angle vs the normalised incidence
 //   test6.csv             spinning sphere on a plane: beta and normalised rebound angle
 //   test7.csv             two spheres with opposite spins
+//   test8.csv             test 6 with a five times larger, 1000 times denser sphere at rest
+//                         instead of the plane (case B: both spheres of one material)
 //
-// Every impact is one Simulation with one sphere and a rigid plane (or two spheres) that
+// Every impact is one Simulation with one sphere and a rigid plane (or a second sphere) that
 // start a few time steps apart; it runs until the overlap has opened again.
 #include <algorithm>
 #include <array>
@@ -105,9 +109,13 @@ struct Impact {
   double radius = 0.0;
   double restitution = 1.0, friction = 0.0;
   double dt = 0.0;
-  bool on_plane = true;  // sphere on a rigid plane z = 0; else two identical spheres
-  // The (upper) sphere's velocity and spin; a second sphere below gets -v and spin2.
+  bool on_plane = true;  // sphere on a rigid plane z = 0; else a second sphere below
+  // The (upper) sphere's velocity and spin; the second sphere gets -v and spin2, or stays at
+  // rest with lower_at_rest.
   Vec3 v = Vec3::Zero(), spin = Vec3::Zero(), spin2 = Vec3::Zero();
+  // The second sphere: its radius and density as multiples of the first's (test 8).
+  double radius_ratio2 = 1.0, density_ratio2 = 1.0;
+  bool lower_at_rest = false;
   int record_every = 0;  // > 0: keep (t, overlap, normal force) every N steps
 };
 
@@ -130,17 +138,24 @@ Outcome run(const Impact& c) {
   s.materials.set_default(c.friction, c.restitution);
   s.params.dt = c.dt;
   s.params.skin = 0.2 * c.radius;
-  const double r = c.radius;
+  const double r = c.radius, r2 = c.radius_ratio2 * c.radius;
   // Start a few steps before the touch, so the first crossing is resolved.
-  const double approach = c.on_plane ? -c.v.z() : -2.0 * c.v.z();
+  const bool both_move = !c.on_plane && !c.lower_at_rest;
+  const double approach = both_move ? -2.0 * c.v.z() : -c.v.z();
   if (!(approach > 0.0)) throw std::invalid_argument("impact: the bodies do not approach");
   const double gap = 5.0 * approach * c.dt;
   if (c.on_plane) {
     s.walls.push_back(dem::test::floor_wall(dem::test::add_rigid(s, "rigid plane")));
     s.add_particle(1, Vec3(0, 0, r + gap), r, mat, c.v, c.spin);
   } else {
-    s.add_particle(1, Vec3(0, 0, r + 0.5 * gap), r, mat, c.v, c.spin);
-    s.add_particle(2, Vec3(0, 0, -r - 0.5 * gap), r, mat, -c.v, c.spin2);
+    const std::uint32_t mat2 =
+        c.density_ratio2 == 1.0 ? mat
+                                : dem::test::add_material(s, "second sphere", c.solid.E, c.solid.nu,
+                                                          c.density_ratio2 * c.solid.rho);
+    const double g1 = both_move ? 0.5 * gap : gap;
+    s.add_particle(1, Vec3(0, 0, r + g1), r, mat, c.v, c.spin);
+    s.add_particle(2, Vec3(0, 0, -r2 - (gap - g1)), r2, mat2,
+                   c.lower_at_rest ? Vec3::Zero() : Vec3(-c.v), c.spin2);
   }
   s.initialise();
   const auto& p = s.particles();
@@ -149,7 +164,7 @@ Outcome run(const Impact& c) {
     if (c.on_plane) return r - p.z[a];
     const std::size_t b = s.index_of_id(2);
     const Vec3 d(p.x[a] - p.x[b], p.y[a] - p.y[b], p.z[a] - p.z[b]);
-    return 2.0 * r - d.norm();
+    return r + r2 - d.norm();
   };
   // The normal is z throughout (no tangential c.o.m. offset develops in these tests'
   // contact time), so the normal force is the z component of the force on sphere 1.
@@ -381,18 +396,74 @@ void oblique_test(const std::filesystem::path& out) {
       worst[0], worst[1], worst[2]);
 }
 
+// ---- Test 5: oblique impacts of tiny spheres at constant normal speed ------------------
+//
+// A sphere of R = 0.01 mm hits a rigid plane at v_n = 5 m/s and v_t = 0.1 ... 21 m/s, no spin,
+// e = 1, mu = 0.3, steel and polyethylene (LIGGGHTS-PFM test05, Kratos Benchmark5). In the
+// paper's normalised form (Maw, Barber & Fawcett 1976): psi1 = v_t / (mu v_n), the rebound
+// spin R w' / (mu v_n) and the rebound angle of the contact point psi2 = (v_t' + R w') /
+// (mu v_n'), with the spin negative in the paper's axes for the spin that friction gives
+// (here w_y > 0: the contact point (0, 0, -R) moves at v_x - R w_y). Where the contact slides
+// throughout (psi1 >= 3.5 (1 + e) = 7, rigid-body impulse), R w' / (mu v_n) = -2.5 (1 + e) = -5
+// and psi2 = psi1 - 7.
+
+// The tangential speeds of LIGGGHTS-PFM test05 [m/s].
+const std::vector<double> kTangential5 = {0.1,  0.3, 0.45, 0.6, 0.9, 1.2, 1.5, 1.8, 2.25, 2.7, 3.0,
+                                          3.75, 4.5, 5.25, 6,   7.5, 9,   12,  15,  18,   21};
+
+void tangential_test(const std::filesystem::path& out) {
+  const double r = 1e-5, vn = 5.0, e = 1.0, mu = 0.3;
+  Csv csv(out / "test5.csv",
+          "material,vt_in,psi1,vt_out,vn_out,omega_y_out,norm_spin,psi2,gross_sliding,"
+          "norm_spin_sliding_limit,psi2_sliding_limit,e_n,dt,contact_steps");
+  double worst_spin = 0.0, worst_psi2 = 0.0;
+  for (const Solid& m :
+       {Solid{"steel", 2.08e11, 0.30, 7850}, Solid{"polyethylene", 1.0e9, 0.40, 1400}}) {
+    // 4,000 steps in the contact (Hertz duration of the normal impact).
+    const HertzImpact h(m.E / (1 - m.nu * m.nu), r, sphere_mass(m.rho, r), vn);
+    for (double vt : kTangential5) {
+      Impact c;
+      c.solid = m;
+      c.radius = r;
+      c.restitution = e;
+      c.friction = mu;
+      c.v = Vec3(vt, 0, -vn);
+      c.dt = h.duration() / 4000.0;
+      const Outcome o = run(c);
+      const double psi1 = vt / (mu * vn);
+      const double spin = -r * o.w1.y() / (mu * vn);
+      const double psi2 = (o.v1.x() - r * o.w1.y()) / (mu * o.v1.z());
+      const bool sliding = psi1 >= 3.5 * (1 + e);
+      const double spin_lim = -2.5 * (1 + e), psi2_lim = psi1 - 3.5 * (1 + e);
+      if (sliding) {
+        worst_spin = std::max(worst_spin, std::abs(spin - spin_lim));
+        worst_psi2 = std::max(worst_psi2, std::abs(psi2 - psi2_lim));
+      }
+      csv.row(m.name, {vt, psi1, o.v1.x(), o.v1.z(), o.w1.y(), spin, psi2, double(sliding),
+                       spin_lim, psi2_lim, o.v1.z() / vn, c.dt, double(o.contact_steps)});
+    }
+  }
+  std::printf(
+      "test 5 (psi1 >= 7, gross sliding): largest |norm. spin + 5| %.2e, |psi2 - (psi1 - 7)| "
+      "%.2e\n",
+      worst_spin, worst_psi2);
+}
+
 // The initial spins of tests 6 and 7 [rad/s] (LIGGGHTS-PFM test06/test07).
 const std::vector<double> kSpins = {0.175, 0.30, 0.42, 0.60, 0.80, 1.0, 1.2, 1.5, 2.0, 2.4,
                                     2.8,   3.0,  3.5,  4.0,  6.0,  8.0, 10,  12,  14,  21};
 
 // ---- Test 6: spinning sphere on a rigid plane -------------------------------------------
 
-void spin_test(const std::filesystem::path& out) {
+/// Test 6 (on_plane) or test 8 (on a sphere of 5 R and 1000 times the density, at rest, of the
+/// same material: the paper's case B) into one CSV; prints the largest deviation from the
+/// gross-sliding limit.
+void spin_impacts(const std::filesystem::path& path, bool on_plane) {
   const double r = 0.10, vn = 0.2, e = 0.5, mu = 0.4;
-  Csv csv(out / "test6.csv",
+  Csv csv(path,
           "omega_in,vy_out,vz_out,omega_x_out,beta,x_beta,beta_sliding_limit,beta_limit,"
           "norm_incident_angle,norm_rebound_angle,norm_rebound_sliding_limit,"
-          "norm_rebound_sticking_limit,e_n,contact_steps");
+          "norm_rebound_sticking_limit,e_n,dt,contact_steps");
   double worst = 0.0;
   for (double w : kSpins) {
     Impact c;
@@ -403,6 +474,12 @@ void spin_test(const std::filesystem::path& out) {
     c.v = Vec3(0, 0, -vn);
     c.spin = Vec3(w, 0, 0);  // contact point (0, 0, -r) moves at v_y + r w_x
     c.dt = 1e-7;
+    if (!on_plane) {
+      c.on_plane = false;
+      c.radius_ratio2 = 5.0;
+      c.density_ratio2 = 1000.0;
+      c.lower_at_rest = true;
+    }
     const Outcome o = run(c);
     const double vc_out = o.v1.y() + r * o.w1.x();
     const double beta = -vc_out / (r * w);
@@ -411,9 +488,10 @@ void spin_test(const std::filesystem::path& out) {
     const double nra = vc_out / o.v1.z();
     if (x < 1.0) worst = std::max(worst, std::abs(beta - (x - 1.0)));
     csv.row({w, o.v1.y(), o.v1.z(), o.w1.x(), beta, x, x - 1.0, std::min(x - 1.0, e), nia, nra,
-             (nia - 3.5 * mu * (1 + e)) / e, -nia, o.v1.z() / vn, double(o.contact_steps)});
+             (nia - 3.5 * mu * (1 + e)) / e, -nia, o.v1.z() / vn, c.dt, double(o.contact_steps)});
   }
-  std::printf("test 6: largest |beta - sliding limit| where x < 1 (gross sliding): %.3f\n", worst);
+  std::printf("test %d: largest |beta - sliding limit| where x < 1 (gross sliding): %.3f\n",
+              on_plane ? 6 : 8, worst);
 }
 
 // ---- Test 7: two spheres with opposite spins ---------------------------------------------
@@ -459,11 +537,13 @@ int main(int argc, char** argv) {
     elastic_tests(out);
     restitution_test(out);
     oblique_test(out);
-    spin_test(out);
+    tangential_test(out);
+    spin_impacts(out / "test6.csv", true);
     opposite_spin_test(out);
+    spin_impacts(out / "test8.csv", false);
     const double secs =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("wrote %s/test{1,2,3,4,6,7}.csv in %.1f s\n", out.c_str(), secs);
+    std::printf("wrote %s/test{1,...,8}.csv in %.1f s\n", out.c_str(), secs);
   } catch (const std::exception& ex) {
     std::fprintf(stderr, "chung_ooi: %s\n", ex.what());
     return 1;

@@ -9,9 +9,12 @@ Reads the CSV files that ``chung_ooi OUTDIR`` writes and makes
 * ``chung_ooi_test4_oblique.png`` (Fig. C): tangential restitution, rebound spin and rebound
   angle against the incidence angle, with the digitised Chung & Ooi curves and the
   gross-sliding limits;
+* ``chung_ooi_test5_tangential.png`` (Fig. E): normalised rebound spin and rebound angle of
+  tiny spheres against the normalised incidence, with the digitised Chung & Ooi curves, the
+  gross-sliding limits and, when run_chung_ooi.sh found LIGGGHTS, its run of the same model;
 * ``chung_ooi_test6_spin.png`` (Fig. D): tangential restitution at the contact point (beta)
   and normalised rebound angle against the normalised incident angle, with the sliding and
-  sticking limits;
+  sticking limits, and test 8 (the same impact on a large sphere) beside test 6;
 
 and a Markdown file with the measured tables of docs/validation.md (``--update-doc`` writes
 them into the marked blocks of that file, so its numbers always come from a run).
@@ -61,8 +64,24 @@ T6_REF_X = [0.18717, 0.35829, 0.55080, 0.76471, 0.97861, 1.21390, 1.49198, 1.770
 T6_REF_BETA = [-0.8152, -0.6262, -0.4394, -0.2378, -0.0173, 0.0961, 0.1108, 0.0898, 0.0583,
                0.0058, -0.0488, -0.1034, -0.1391, -0.1622, -0.2042, -0.2588, -0.3386]
 
+# Test 5: normalised rebound spin R w' / (mu v_n) against psi1 = v_t / (mu v_n), Chung & Ooi
+# (2011) as digitised by Kratos DEMApplication
+# (tests/DEM3D_chung_ooi_tests/paper_data_5_to_8/benchmark5_graph2.dat, series "Steel" and
+# "Polyethylene"), rounded to 3 decimals.
+T5_REF = {
+    "steel": ([0.058, 0.353, 0.682, 0.994, 1.341, 1.688, 2.000, 2.329, 2.988, 3.318, 3.994,
+               5.000, 6.006, 10.012, 20.000],
+              [-0.106, -0.430, -0.820, -1.250, -1.664, -2.094, -2.524, -2.978, -3.904, -4.293,
+               -4.837, -5.007, -5.006, -5.004, -4.991]),
+    "polyethylene": ([0.075, 0.353, 0.682, 0.994, 1.341, 1.688, 2.017, 2.347, 3.023, 3.335,
+                      4.012, 5.000, 6.006, 9.994, 20.000],
+                     [-0.097, -0.438, -0.901, -1.331, -1.761, -2.216, -2.670, -3.116, -4.050,
+                      -4.456, -4.934, -4.966, -4.958, -4.963, -4.942]),
+}
+
 # Inputs that the limits need (as in chung_ooi.cpp).
 T4 = dict(mu=0.092, e=0.98, v=3.9, R=0.0025)
+T5 = dict(mu=0.3, e=1.0)
 T6 = dict(mu=0.4, e=0.5, vn=0.2, R=0.1)
 
 plt.rcParams.update({
@@ -94,6 +113,15 @@ def read_csv(path):
         except ValueError:
             cols[key] = np.array(vals)
     return cols
+
+
+def save(fig, out, name, rect=None):
+    """Lays out, writes out/name and closes the figure; returns the path."""
+    fig.tight_layout(rect=rect)
+    path = os.path.join(out, name)
+    fig.savefig(path)
+    plt.close(fig)
+    return path
 
 
 def subset(cols, mask):
@@ -141,11 +169,7 @@ def fig_force_time(d, out):
         axr.set_xlabel("Time since first contact t (µs)")
         axr.set_ylabel(r"$(F-F_H)/F_{H,max}$ ($10^{-6}$)")
         axr.set_xlim(left=0)
-    fig.tight_layout()
-    path = os.path.join(out, "chung_ooi_test1_2_force_time.png")
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return save(fig, out, "chung_ooi_test1_2_force_time.png")
 
 
 # ---- Fig. B: test 3 ----------------------------------------------------------------------------
@@ -174,11 +198,7 @@ def fig_restitution(d, out):
     axr.set_ylabel(r"$e_{out} - e_{in}$ ($10^{-5}$)")
     axr.legend(frameon=False)
     axr.set_title("Deviation from the identity")
-    fig.tight_layout()
-    path = os.path.join(out, "chung_ooi_test3_restitution.png")
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return save(fig, out, "chung_ooi_test3_restitution.png")
 
 
 # ---- Fig. C: test 4 ----------------------------------------------------------------------------
@@ -239,14 +259,55 @@ def fig_oblique(d, out):
     fig.legend(h + hd, lab + labd, loc="lower center", ncol=5, frameon=False, fontsize=8.5)
     fig.suptitle("Test 4: oblique impact of an Al-oxide sphere on a rigid plane "
                  "(3.9 m/s, e = 0.98, μ = 0.092)", fontsize=10)
-    fig.tight_layout(rect=(0, 0.05, 1, 1))
-    path = os.path.join(out, "chung_ooi_test4_oblique.png")
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    return save(fig, out, "chung_ooi_test4_oblique.png", rect=(0, 0.05, 1, 1))
 
 
-# ---- Fig. D: test 6 ----------------------------------------------------------------------------
+# ---- Fig. E: test 5 ----------------------------------------------------------------------------
+
+
+def fig_tangential(d, out):
+    t5, lg = d["test5"], d.get("test5_liggghts")
+    k = 3.5 * (1 + T5["e"])
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(9.6, 3.9))
+    marks = {"steel": "o", "polyethylene": "s"}
+    for c_i, m in enumerate(unique_in_order(t5["material"])):
+        c = subset(t5, t5["material"] == m)
+        col = COLOURS[c_i]
+        ax.plot(c["psi1"], c["norm_spin"], marks[m] + "-", ms=4, mfc="none", color=col,
+                label=f"DEM (this code), {m}")
+        ax2.plot(c["psi1"], c["psi2"], marks[m] + "-", ms=4, mfc="none", color=col,
+                 label=f"DEM (this code), {m}")
+        ref_x, ref_y = T5_REF[m]
+        ax.plot(ref_x, ref_y, marks[m], ms=6, color="k", mfc="k" if c_i == 0 else "none",
+                label=f"Chung & Ooi (2011) {m}, digitised")
+        if lg is not None:
+            g = subset(lg, lg["material"] == m)
+            ax.plot(g["psi1"], g["norm_spin"], "+", ms=8, color=col, mew=1.2,
+                    label=f"LIGGGHTS 3.8, same model, {m}")
+            ax2.plot(g["psi1"], g["psi2"], "+", ms=8, color=col, mew=1.2,
+                     label=f"LIGGGHTS 3.8, {m}")
+    xs = np.linspace(0, 14.5, 200)
+    ax.axhline(-2.5 * (1 + T5["e"]), color="tab:red", ls="--", lw=1.2,
+               label="gross sliding: −2.5(1+e)")
+    ax2.plot(xs[xs >= k], xs[xs >= k] - k, "--", color="tab:red", lw=1.2,
+             label=f"gross sliding: ψ₁ − {k:g}")
+    ax.set_xlabel(r"Normalised incidence $\psi_1 = v_t/(\mu v_n)$")
+    ax.set_ylabel(r"Normalised rebound spin $R\omega'/(\mu v_n)$")
+    ax.set_xlim(0, 14.5)
+    ax.set_ylim(-6, 0.5)
+    ax.legend(loc="upper right", fontsize=7, framealpha=0.9, edgecolor="none")
+    ax.set_title("(a) rebound spin")
+    ax2.set_xlabel(r"Normalised incidence $\psi_1 = v_t/(\mu v_n)$")
+    ax2.set_ylabel(r"Rebound angle $\psi_2 = (v_t' + R\omega')/(\mu v_n')$")
+    ax2.set_xlim(0, 14.5)
+    ax2.legend(loc="upper left", fontsize=7, frameon=False)
+    ax2.set_title("(b) rebound direction of the contact point")
+    fig.suptitle("Test 5: oblique impact of 0.01 mm spheres on a rigid plane "
+                 "($v_n$ = 5 m/s, e = 1, μ = 0.3)", fontsize=10)
+    return save(fig, out, "chung_ooi_test5_tangential.png")
+
+
+# ---- Fig. D: tests 6 and 8 ---------------------------------------------------------------------
 
 
 def fig_spin(d, out):
@@ -258,6 +319,12 @@ def fig_spin(d, out):
     beta_slide = k / x - 1
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(9.0, 3.7))
     ax.semilogx(nia, t6["beta"], "o-", ms=4, color="tab:blue", label="DEM (this code)")
+    t8, lg = d["test8"], d.get("test6_liggghts")
+    ax.semilogx(t8["norm_incident_angle"], t8["beta"], "x", ms=6, color="tab:orange",
+                label="DEM, test 8: on a sphere of 5R")
+    if lg is not None:
+        ax.semilogx(lg["norm_incident_angle"], lg["beta"], "+", ms=9, color="tab:purple",
+                    mew=1.2, label="LIGGGHTS 3.8, same model, test 6")
     ax.semilogx(k / np.array(T6_REF_X), T6_REF_BETA, "s", ms=5, mfc="none", mec="k",
                 label="Chung & Ooi (2011) test 6, digitised")
     ax.semilogx(x, beta_slide, "--", color="tab:red", label="sliding limit")
@@ -271,6 +338,11 @@ def fig_spin(d, out):
     xs = np.linspace(0, 11, 200)
     ax2.plot(nia, t6["norm_rebound_angle"], "o-", ms=4, color="tab:blue",
              label="DEM (this code)")
+    ax2.plot(t8["norm_incident_angle"], t8["norm_rebound_angle"], "x", ms=6, color="tab:orange",
+             label="DEM, test 8")
+    if lg is not None:
+        ax2.plot(lg["norm_incident_angle"], lg["norm_rebound_angle"], "+", ms=9,
+                 color="tab:purple", mew=1.2, label="LIGGGHTS 3.8, test 6")
     ax2.plot(xs, (xs - k) / e, "--", color="tab:red", label="sliding limit")
     ax2.plot(xs, -xs, "-.", color="tab:green", label="sticking limit (β = e)")
     ax2.set_xlim(0, 11)
@@ -279,13 +351,9 @@ def fig_spin(d, out):
     ax2.set_ylabel(r"Normalised rebound angle $(v_t' + R\omega')/v_n'$")
     ax2.legend(loc="upper left", frameon=False, fontsize=8)
     ax2.set_title("(b) rebound direction of the contact point")
-    fig.suptitle("Test 6: spinning Al-alloy sphere on a rigid plane "
-                 "($v_n$ = 0.2 m/s, e = 0.5, μ = 0.4)", fontsize=10)
-    fig.tight_layout()
-    path = os.path.join(out, "chung_ooi_test6_spin.png")
-    fig.savefig(path)
-    plt.close(fig)
-    return path
+    fig.suptitle("Tests 6 and 8: spinning Al-alloy sphere on a rigid plane and on a sphere of 5R "
+                 "and 1000 ρ ($v_n$ = 0.2 m/s, e = 0.5, μ = 0.4)", fontsize=10)
+    return save(fig, out, "chung_ooi_test6_spin.png")
 
 
 # ---- Tables --------------------------------------------------------------------------------
@@ -393,7 +461,58 @@ def tables(d):
         f"Gross sliding (x < 1, {int(sl.sum())} spins): largest |β − limit| = "
         f"{np.max(np.abs(t6['beta'][sl] - t6['beta_sliding_limit'][sl])):.3f}. Largest "
         f"|β − ref| over all spins = {np.max(np.abs(t6['beta'] - ref_at)):.3f}. "
-        f"(3.5μ(1+e) = {k:.2f}.)\n")
+        f"(3.5μ(1+e) = {k:.2f}.)")
+    lg6 = d.get("test6_liggghts")
+    if lg6 is not None:
+        s["t6sum"] += (
+            f" Against LIGGGHTS 3.8 (`hertz tangential history`, the same time step), over all "
+            f"{len(lg6['beta'])} spins: largest |Δβ| = "
+            f"{np.max(np.abs(t6['beta'] - lg6['beta'])):.1e}, largest |Δ rebound angle| = "
+            f"{np.max(np.abs(t6['norm_rebound_angle'] - lg6['norm_rebound_angle'])):.1e}.")
+    s["t6sum"] += "\n"
+
+    t5, lg = d["test5"], d.get("test5_liggghts")
+    rows = []
+    sl_spin = sl_psi2 = 0.0
+    for m in unique_in_order(t5["material"]):
+        c = subset(t5, t5["material"] == m)
+        ref_x, ref_y = T5_REF[m]
+        ref = np.interp(c["psi1"], ref_x, ref_y)
+        sl = c["gross_sliding"] > 0.5
+        sl_spin = max(sl_spin, np.max(np.abs(c["norm_spin"][sl] - c["norm_spin_sliding_limit"][sl])))
+        sl_psi2 = max(sl_psi2, np.max(np.abs(c["psi2"][sl] - c["psi2_sliding_limit"][sl])))
+        g = subset(lg, lg["material"] == m) if lg is not None else None
+        for i in range(len(c["psi1"])):
+            rows.append([
+                m, f"{c['vt_in'][i]:g}", f"{c['psi1'][i]:.3f}", f"{c['norm_spin'][i]:+.4f}",
+                f"{g['norm_spin'][i]:+.4f}" if g is not None else "–", f"{ref[i]:+.3f}",
+                f"{c['norm_spin'][i] - ref[i]:+.3f}", f"{c['psi2'][i]:+.4f}",
+                f"{g['psi2'][i]:+.4f}" if g is not None else "–", f"{c['e_n'][i]:.5f}",
+                f"{int(c['contact_steps'][i])}"])
+    s["t5"] = ("ref = digitised Chung & Ooi spin interpolated in ψ₁ (beyond 20 its last "
+               "value); LIGGGHTS = Debian's LIGGGHTS 3.8 with `hertz tangential history` at "
+               "the same time step:\n\n" +
+               md_table(["material", "v_t (m/s)", "ψ₁", "Rω'/(μv_n)", "LIGGGHTS", "ref",
+                         "DEM − ref", "ψ₂", "LIGGGHTS", "e_n", "steps in contact"], rows))
+    summ = (f"Gross sliding (ψ₁ ≥ 7): largest |Rω'/(μv_n) + 5| = {sl_spin:.3f}, largest "
+            f"|ψ₂ − (ψ₁ − 7)| = {sl_psi2:.3f}.")
+    if lg is not None:
+        d_spin = np.max(np.abs(t5["norm_spin"] - lg["norm_spin"]))
+        d_psi2 = np.max(np.abs(t5["psi2"] - lg["psi2"]))
+        summ += (f" Against LIGGGHTS, over all {len(t5['psi1'])} impacts: largest difference "
+                 f"{d_spin:.1e} in the spin and {d_psi2:.1e} in ψ₂.")
+    s["t5sum"] = summ + "\n"
+
+    t8 = d["test8"]
+    sl = t8["x_beta"] < 1
+    s["t8"] = (
+        f"Over the {len(t8['omega_in'])} spins: gross sliding (x < 1, {int(sl.sum())} spins) "
+        f"largest |β − (x − 1)| = "
+        f"{np.max(np.abs(t8['beta'][sl] - t8['beta_sliding_limit'][sl])):.3f}; against this "
+        f"code's test 6 (the rigid plane) largest |β₈ − β₆| = "
+        f"{np.max(np.abs(t8['beta'] - t6['beta'])):.1e} and |ψ₈ − ψ₆| (normalised rebound "
+        f"angle) = {np.max(np.abs(t8['norm_rebound_angle'] - t6['norm_rebound_angle'])):.1e}; "
+        f"normal restitution {t8['e_n'].min():.4f} … {t8['e_n'].max():.4f}.\n")
 
     t7 = d["test7"]
     s["t7"] = (
@@ -432,15 +551,36 @@ def main():
     a = ap.parse_args()
     names = {"test1": "test1.csv", "test2": "test2.csv", "summary": "test1_2_summary.csv",
              "test3": "test3.csv", "test4": "test4.csv", "test4_ref": "test4_ref_angles.csv",
-             "test6": "test6.csv", "test7": "test7.csv"}
+             "test5": "test5.csv", "test6": "test6.csv", "test7": "test7.csv",
+             "test8": "test8.csv"}
     d = {}
     for key, name in names.items():
         path = os.path.join(a.csv_dir, name)
         if not os.path.exists(path):
             sys.exit(f"missing {path}: run chung_ooi {a.csv_dir} first")
         d[key] = read_csv(path)
+    # Written by run_chung_ooi.sh when LIGGGHTS is installed (optional): the velocity and
+    # spin after each impact, in the order of test5.csv and test6.csv.
+    lg = os.path.join(a.csv_dir, "test5_liggghts.csv")
+    if os.path.exists(lg):
+        g, t5 = read_csv(lg), d["test5"]
+        if len(g["vx"]) != len(t5["psi1"]):
+            sys.exit(f"{lg}: {len(g['vx'])} rows, test5.csv has {len(t5['psi1'])}")
+        r, mu, vn = 1.0e-5, T5["mu"], 5.0
+        d["test5_liggghts"] = {"material": g["material"], "psi1": t5["psi1"],
+                               "norm_spin": -r * g["wy"] / (mu * vn),
+                               "psi2": (g["vx"] - r * g["wy"]) / (mu * g["vz"])}
+    lg = os.path.join(a.csv_dir, "test6_liggghts.csv")
+    if os.path.exists(lg):
+        g, r = read_csv(lg), T6["R"]
+        if len(g["vx"]) != len(d["test6"]["beta"]):
+            sys.exit(f"{lg}: {len(g['vx'])} rows, test6.csv has {len(d['test6']['beta'])}")
+        vc = g["vy"] + r * g["wx"]
+        d["test6_liggghts"] = {"norm_incident_angle": r * g["omega_in"] / T6["vn"],
+                               "beta": -vc / (r * g["omega_in"]),
+                               "norm_rebound_angle": vc / g["vz"]}
     os.makedirs(a.fig_dir, exist_ok=True)
-    for f in (fig_force_time, fig_restitution, fig_oblique, fig_spin):
+    for f in (fig_force_time, fig_restitution, fig_oblique, fig_tangential, fig_spin):
         print(f(d, a.fig_dir))
     tpath = a.tables or os.path.join(a.csv_dir, "tables.md")
     sections = tables(d)
