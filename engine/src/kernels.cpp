@@ -170,7 +170,9 @@ double pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, 
     f2_max = std::max(f2_max, f2_block);
     // Large scenes: the next block's far j (more than kFar spheres from i along the curve,
     // a few per cent of the pairs, most of them out of the caches) are prefetched, nine lines
-    // each. In small scenes everything is in the caches and the scan would only cost.
+    // each, and when this loop adds j's reaction, its six force and torque lines for writing
+    // (docs/performance.md, 22 December 2026, second session). In small scenes everything is
+    // in the caches and the scan would only cost.
     if (prefetch_far) {
       constexpr std::int32_t kFar = 2048;
       const std::ptrdiff_t n1 = std::min(k1 + kPairBlock, k_end);
@@ -179,7 +181,7 @@ double pair_loop(ParticleStore& p, PairList& pl, double dt, const CoefTable& t, 
         if (std::abs(j - i) < kFar) continue;
         for (const double* v : {a.x, a.y, a.z, a.vx, a.vy, a.vz, a.wx, a.wy, a.wz})
           __builtin_prefetch(v + j);
-        if (add_reactions && j < i)  // and for writing, the lines its reaction goes to
+        if (add_reactions && j < i)
           for (double* v : {pfx, pfy, pfz, ptx, pty, ptz}) __builtin_prefetch(v + j, 1);
       }
     }
