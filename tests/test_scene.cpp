@@ -1,6 +1,7 @@
 // Scene files: the shipped scenes load; every malformed scene gives its own message, naming
 // the file, the key and the line.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -59,7 +60,8 @@ TEST(Scene, EveryBadSceneHasItsOwnMessage) {
 }
 
 TEST(Scene, InlineParticleListLoads) {
-  const fs::path f = fs::temp_directory_path() / "dem_test_inline_list.toml";
+  const fs::path f =
+      fs::temp_directory_path() / ("dem_test_inline_list_" + std::to_string(::getpid()) + ".toml");
   {
     std::ofstream out(f);
     out << "[simulation]\nsteps = 10\ndt = 1e-7\n\n[[material]]\nname = \"glass\"\n"

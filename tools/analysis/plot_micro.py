@@ -62,6 +62,20 @@ def x_axis(cols):
     return cols["step"], "step"
 
 
+def load(a):
+    """The rows of a.csv as columns, and their x axis; exits on a file without rows."""
+    cols, _ = read_csv(a.csv)
+    if not cols:
+        sys.exit(f"{a.csv}: no rows")
+    x, xlabel = x_axis(cols)
+    return cols, x, xlabel
+
+
+def save(fig, path):
+    fig.tight_layout()
+    fig.savefig(path, dpi=150)
+
+
 def ordered(names):
     seen = []
     for n in names:
@@ -71,10 +85,7 @@ def ordered(names):
 
 
 def plot_stress(a):
-    cols, _ = read_csv(a.csv)
-    if not cols:
-        sys.exit(f"{a.csv}: no rows")
-    x, xlabel = x_axis(cols)
+    cols, x, xlabel = load(a)
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(6.5, 7.5), sharex=True,
                                    gridspec_kw={"height_ratios": [3, 2]})
     for name in ordered(cols["region"]):
@@ -98,15 +109,11 @@ def plot_stress(a):
     ax2.set_xlabel(xlabel)
     ax2.grid(alpha=0.3)
     ax2.legend(fontsize=7, ncol=3)
-    fig.tight_layout()
-    fig.savefig(a.out, dpi=150)
+    save(fig, a.out)
 
 
 def plot_fabric(a):
-    cols, _ = read_csv(a.csv)
-    if not cols:
-        sys.exit(f"{a.csv}: no rows")
-    x, xlabel = x_axis(cols)
+    cols, x, xlabel = load(a)
     fig, ax = plt.subplots(figsize=(6.5, 4.5))
     for name in ordered(cols["region"]):
         m = cols["region"] == name
@@ -118,15 +125,11 @@ def plot_fabric(a):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title("Deviator fabric (cf. Fig. 15a,b)", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(a.out, dpi=150)
+    save(fig, a.out)
 
 
 def plot_coordination(a):
-    cols, _ = read_csv(a.csv)
-    if not cols:
-        sys.exit(f"{a.csv}: no rows")
-    x, xlabel = x_axis(cols)
+    cols, x, xlabel = load(a)
     classes = [c for c in ordered(cols["class"]) if c != "all"]
     fig, axes = plt.subplots(1, 2 if classes else 1, figsize=(11 if classes else 6.5, 4.5), squeeze=False)
     ax = axes[0][0]
@@ -154,8 +157,7 @@ def plot_coordination(a):
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
         ax.set_title(f"By sphere size, {region} (cf. Table 1)", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(a.out, dpi=150)
+    save(fig, a.out)
 
 
 def nice(v):
@@ -213,8 +215,7 @@ def plot_forces(a):
     axz.legend(fontsize=8, loc="upper right")
     axz.set_title(f"x–z view; forces > {thr:.3g} N (mean + k sd)", fontsize=9)
     fig.suptitle(f"Strong contact force network ({when}), cf. Fig. 11", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(a.out, dpi=150)
+    save(fig, a.out)
     plt.close(fig)
     if not a.rose:
         return
@@ -238,8 +239,7 @@ def plot_forces(a):
             ax.set_ylabel(f"$f_{lv}$ (N)")
             ax.set_title(f"{name}: {lu}–{lv} view", fontsize=9)
     fig.suptitle(f"Contact force magnitude and orientation ({when}), cf. Fig. 12", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(a.rose, dpi=150)
+    save(fig, a.rose)
 
 
 def plot_rotations(a):
@@ -275,8 +275,7 @@ def plot_rotations(a):
     about = "$-e_\\varphi$ (meridian view)" if plane == "rz" else f"the axis normal to the {u}–{v} plane"
     ax.set_title(f"Rotation about {about}, {span} (cf. Fig. 18)", fontsize=9)
     ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.07), ncol=2)
-    fig.tight_layout()
-    fig.savefig(a.out, dpi=150)
+    save(fig, a.out)
 
 
 def plot_shape(a):
@@ -302,8 +301,7 @@ def plot_shape(a):
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
     ax.set_title("Specimen shape (cf. Figs 6 and 8)", fontsize=10)
-    fig.tight_layout()
-    fig.savefig(a.out, dpi=150)
+    save(fig, a.out)
 
 
 def main():

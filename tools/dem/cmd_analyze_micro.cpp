@@ -209,6 +209,19 @@ std::vector<Target> zone_targets(const dem::dump::Frame& f) {
   t.push_back({"specimen", std::nullopt});
   return t;
 }
+// What a frame is measured over: the user's regions, or else the paper's zones of the frame
+// and (with_specimen) the whole specimen.
+std::vector<Target> frame_targets(const std::vector<Region>& regions, const dem::dump::Frame& f,
+                                  bool with_specimen = true) {
+  std::vector<Target> targets;
+  if (regions.empty()) {
+    targets = zone_targets(f);
+    if (!with_specimen) targets.pop_back();
+  } else {
+    for (const auto& r : regions) targets.push_back({r.name(), r});
+  }
+  return targets;
+}
 
 // ---- stress -------------------------------------------------------------------------------
 
@@ -272,11 +285,7 @@ int run_fabric(const Options& o) {
       an::for_each_frame(o.c.dump, s.sel, &s.strain, [&](const dem::dump::Frame& f, std::size_t k) {
         if (first) check_regions_hold_spheres(regions, f), first = false;
         const double eps = s.strain.of(f);
-        std::vector<Target> targets;
-        if (regions.empty())
-          targets = zone_targets(f);
-        else
-          for (const auto& r : regions) targets.push_back({r.name(), r});
+        const std::vector<Target> targets = frame_targets(regions, f);
         const auto t1 = std::chrono::steady_clock::now();
         const an::FrameView v(f);
         std::vector<an::FabricResult> res;
@@ -340,11 +349,7 @@ int run_coordination(const Options& o) {
           first = false;
         }
         const double eps = s.strain.of(f);
-        std::vector<Target> targets;
-        if (regions.empty())
-          targets = zone_targets(f);
-        else
-          for (const auto& r : regions) targets.push_back({r.name(), r});
+        const std::vector<Target> targets = frame_targets(regions, f);
         const auto t1 = std::chrono::steady_clock::now();
         const an::FrameView v(f);
         const an::ContactCounts counts = an::contact_counts(v);
@@ -401,13 +406,8 @@ int run_forces(const Options& o) {
       an::for_each_frame(o.c.dump, s.sel, &s.strain, [&](const dem::dump::Frame& f, std::size_t k) {
         if (first) check_regions_hold_spheres(regions, f), first = false;
         const double eps = s.strain.of(f);
-        std::vector<Target> targets;
-        if (regions.empty()) {
-          targets = zone_targets(f);
-          targets.pop_back();  // the zones only (Figs 11 and 12)
-        } else {
-          for (const auto& r : regions) targets.push_back({r.name(), r});
-        }
+        // The zones only (Figs 11 and 12), or the user's regions.
+        const std::vector<Target> targets = frame_targets(regions, f, false);
         const an::FrameView v(f);
         const an::ForceStats st = an::force_stats(v, o.k);
         const std::string name = "forces_frame" + std::to_string(k);
