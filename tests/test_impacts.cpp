@@ -71,18 +71,24 @@ Impact run_impact(Simulation& s, Overlap overlap, Force force, std::uint64_t wat
   return r;
 }
 
+// Sphere 1 (radius R, falling at v) meets sphere 2 below it: of the same size and density,
+// coming up at v (tests 1 and 7), or, with `big` (test 8), of 5 R and 1000 times the density
+// (the same elastic constants: the paper's case B), at rest.
 Impact sphere_sphere(double E, double nu, double rho, double R, double v, double e, double mu,
-                     double dt, const Vec3& w1 = Vec3::Zero(), const Vec3& w2 = Vec3::Zero()) {
+                     double dt, const Vec3& w1 = Vec3::Zero(), const Vec3& w2 = Vec3::Zero(),
+                     bool big = false) {
   Simulation s;
   const auto m = add_material(s, "m", E, nu, rho);
+  const auto m2 = big ? add_material(s, "big", E, nu, 1000 * rho) : m;
+  const double R2 = big ? 5 * R : R;
   s.materials.set_default(mu, e);
   s.params.dt = dt;
   s.params.skin = 0.2 * R;
   s.add_particle(1, Vec3(0, 0, R), R, m, Vec3(0, 0, -v), w1);
-  s.add_particle(2, Vec3(0, 0, -R), R, m, Vec3(0, 0, v), w2);
+  s.add_particle(2, Vec3(0, 0, -R2), R2, m2, Vec3(0, 0, big ? 0.0 : v), w2);
   auto overlap = [&] {
     const auto& p = s.particles();
-    return 2 * R - std::abs(p.z[0] - p.z[1]);
+    return R + R2 - std::abs(p.z[0] - p.z[1]);
   };
   auto force = [&] { return std::abs(s.pairs().fz.size() ? s.pairs().fz[0] : 0.0); };
   return run_impact(s, overlap, force, 1);
@@ -100,27 +106,6 @@ Impact sphere_wall(double E, double nu, double rho, double R, const Vec3& v, dou
   s.add_particle(1, Vec3(0, 0, R), R, m, v, w);
   auto overlap = [&] { return R - s.particles().z[0]; };
   auto force = [&] { return s.walls[0].force.norm(); };
-  return run_impact(s, overlap, force, 1);
-}
-
-// Test 8: a sphere falling on a sphere of 5 R and 1000 times its density, at rest, of the same
-// elastic constants (the paper's case B).
-Impact sphere_on_big_sphere(double E, double nu, double rho, double R, double v, double e,
-                            double mu, double dt, const Vec3& w) {
-  Simulation s;
-  const auto m = add_material(s, "m", E, nu, rho);
-  const auto big = add_material(s, "big", E, nu, 1000 * rho);
-  s.materials.set_default(mu, e);
-  s.params.dt = dt;
-  s.params.skin = 0.2 * R;
-  s.add_particle(1, Vec3(0, 0, R), R, m, Vec3(0, 0, -v), w);
-  s.add_particle(2, Vec3(0, 0, -5 * R), 5 * R, big, Vec3::Zero(), Vec3::Zero());
-  auto overlap = [&] {
-    const auto& p = s.particles();
-    const std::size_t a = s.index_of_id(1), b = s.index_of_id(2);
-    return 6 * R - std::abs(p.z[a] - p.z[b]);
-  };
-  auto force = [&] { return std::abs(s.pairs().fz.size() ? s.pairs().fz[0] : 0.0); };
   return run_impact(s, overlap, force, 1);
 }
 
@@ -241,7 +226,8 @@ TEST(ChungOoi, Test6And8SpinningSphereOnAPlaneAndOnASphere) {
   for (double w : {0.3, 2.0, 6.0, 21.0}) {
     SCOPED_TRACE("spin " + std::to_string(w));
     const Impact plane = sphere_wall(E, nu, rho, R, Vec3(0, 0, -vn), e, mu, 1e-7, Vec3(w, 0, 0));
-    const Impact big = sphere_on_big_sphere(E, nu, rho, R, vn, e, mu, 1e-7, Vec3(w, 0, 0));
+    const Impact big =
+        sphere_sphere(E, nu, rho, R, vn, e, mu, 1e-7, Vec3(w, 0, 0), Vec3::Zero(), true);
     const double x = 3.5 * mu * (1 + e) * vn / (R * w);
     const double b6 = beta_of(plane, R, w), b8 = beta_of(big, R, w);
     if (x < 1) {

@@ -17,6 +17,9 @@
 //   test7.csv             two spheres with opposite spins
 //   test8.csv             test 6 with a five times larger, 1000 times denser sphere at rest
 //                         instead of the plane (case B: both spheres of one material)
+//   plane_impacts.csv     the inputs of every impact of tests 5 and 6, one row each, in the
+//                         order of test5.csv and test6.csv: what run_chung_ooi.sh gives
+//                         LIGGGHTS for its cross-check
 //
 // Every impact is one Simulation with one sphere and a rigid plane (or a second sphere) that
 // start a few time steps apart; it runs until the overlap has opened again.
@@ -246,6 +249,23 @@ class Csv {
   std::FILE* f_;
 };
 
+// The inputs of a sphere-on-plane impact, for a second code to run the same (run_chung_ooi.sh:
+// LIGGGHTS). Its contact steps bound how long to run.
+class PlaneImpacts {
+ public:
+  explicit PlaneImpacts(const std::filesystem::path& out)
+      : csv_(out / "plane_impacts.csv",
+             "test,label,radius,E,nu,rho,e,mu,vx,vz,wx,dt,contact_steps") {}
+  void add(int test, const std::string& label, const Impact& c, const Outcome& o) {
+    csv_.row(std::to_string(test) + "," + label,
+             {c.radius, c.solid.E, c.solid.nu, c.solid.rho, c.restitution, c.friction, c.v.x(),
+              c.v.z(), c.spin.x(), c.dt, double(o.contact_steps)});
+  }
+
+ private:
+  Csv csv_;
+};
+
 double rel(double got, double want) {
   return (got - want) / want;
 }
@@ -411,7 +431,7 @@ void oblique_test(const std::filesystem::path& out) {
 const std::vector<double> kTangential5 = {0.1,  0.3, 0.45, 0.6, 0.9, 1.2, 1.5, 1.8, 2.25, 2.7, 3.0,
                                           3.75, 4.5, 5.25, 6,   7.5, 9,   12,  15,  18,   21};
 
-void tangential_test(const std::filesystem::path& out) {
+void tangential_test(const std::filesystem::path& out, PlaneImpacts& log) {
   const double r = 1e-5, vn = 5.0, e = 1.0, mu = 0.3;
   Csv csv(out / "test5.csv",
           "material,vt_in,psi1,vt_out,vn_out,omega_y_out,norm_spin,psi2,gross_sliding,"
@@ -430,6 +450,7 @@ void tangential_test(const std::filesystem::path& out) {
       c.v = Vec3(vt, 0, -vn);
       c.dt = h.duration() / 4000.0;
       const Outcome o = run(c);
+      log.add(5, m.name, c, o);
       const double psi1 = vt / (mu * vn);
       const double spin = -r * o.w1.y() / (mu * vn);
       const double psi2 = (o.v1.x() - r * o.w1.y()) / (mu * o.v1.z());
@@ -457,8 +478,8 @@ const std::vector<double> kSpins = {0.175, 0.30, 0.42, 0.60, 0.80, 1.0, 1.2, 1.5
 
 /// Test 6 (on_plane) or test 8 (on a sphere of 5 R and 1000 times the density, at rest, of the
 /// same material: the paper's case B) into one CSV; prints the largest deviation from the
-/// gross-sliding limit.
-void spin_impacts(const std::filesystem::path& path, bool on_plane) {
+/// gross-sliding limit. The plane's impacts go to `log` too.
+void spin_impacts(const std::filesystem::path& path, bool on_plane, PlaneImpacts* log) {
   const double r = 0.10, vn = 0.2, e = 0.5, mu = 0.4;
   Csv csv(path,
           "omega_in,vy_out,vz_out,omega_x_out,beta,x_beta,beta_sliding_limit,beta_limit,"
@@ -481,6 +502,7 @@ void spin_impacts(const std::filesystem::path& path, bool on_plane) {
       c.lower_at_rest = true;
     }
     const Outcome o = run(c);
+    if (on_plane) log->add(6, std::to_string(w), c, o);
     const double vc_out = o.v1.y() + r * o.w1.x();
     const double beta = -vc_out / (r * w);
     const double x = 3.5 * mu * (1 + e) * vn / (r * w);
@@ -537,10 +559,11 @@ int main(int argc, char** argv) {
     elastic_tests(out);
     restitution_test(out);
     oblique_test(out);
-    tangential_test(out);
-    spin_impacts(out / "test6.csv", true);
+    PlaneImpacts plane_impacts(out);
+    tangential_test(out, plane_impacts);
+    spin_impacts(out / "test6.csv", true, &plane_impacts);
     opposite_spin_test(out);
-    spin_impacts(out / "test8.csv", false);
+    spin_impacts(out / "test8.csv", false, nullptr);
     const double secs =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("wrote %s/test{1,...,8}.csv in %.1f s\n", out.c_str(), secs);

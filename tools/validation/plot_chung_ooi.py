@@ -81,7 +81,7 @@ T5_REF = {
 
 # Inputs that the limits need (as in chung_ooi.cpp).
 T4 = dict(mu=0.092, e=0.98, v=3.9, R=0.0025)
-T5 = dict(mu=0.3, e=1.0)
+T5 = dict(mu=0.3, e=1.0, vn=5.0, R=1.0e-5)
 T6 = dict(mu=0.4, e=0.5, vn=0.2, R=0.1)
 
 plt.rcParams.update({
@@ -566,9 +566,9 @@ def main():
         g, t5 = read_csv(lg), d["test5"]
         if len(g["vx"]) != len(t5["psi1"]):
             sys.exit(f"{lg}: {len(g['vx'])} rows, test5.csv has {len(t5['psi1'])}")
-        r, mu, vn = 1.0e-5, T5["mu"], 5.0
+        r, mu = T5["R"], T5["mu"]
         d["test5_liggghts"] = {"material": g["material"], "psi1": t5["psi1"],
-                               "norm_spin": -r * g["wy"] / (mu * vn),
+                               "norm_spin": -r * g["wy"] / (mu * T5["vn"]),
                                "psi2": (g["vx"] - r * g["wy"]) / (mu * g["vz"])}
     lg = os.path.join(a.csv_dir, "test6_liggghts.csv")
     if os.path.exists(lg):

@@ -37,33 +37,21 @@ OMP_NUM_THREADS=${OMP_NUM_THREADS:-1} "$prog" "$out"
 liggghts=${LIGGGHTS:-$(command -v liggghts || true)}
 if [ -n "$liggghts" ] && [ "$liggghts" != none ]; then
   work=$(mktemp -d "${TMPDIR:-/tmp}/chung_ooi_liggghts.XXXXXX")
-  # lig CSV LABEL R E2 NU RHO E_N MU VX VZ WX DT STEPS: one impact on the plane, its velocity
-  # and spin afterwards appended to CSV as "LABEL,vx,vy,vz,wx,wy,wz".
-  lig() {
-    rm -f "$work/row.txt"
-    (cd "$work" && "$liggghts" -in "$here/liggghts/in.chung_ooi_wall" -var r "$3" -var young "$4" \
-      -var poisson "$5" -var density "$6" -var e "$7" -var mu "$8" -var vx "$9" -var vz "${10}" \
-      -var wx "${11}" -var dt "${12}" -var steps "${13}" -var out "$work/row.txt" \
-      -log none -screen none)
-    [ -s "$work/row.txt" ] || { echo "run_chung_ooi.sh: LIGGGHTS wrote no result for $2" >&2; exit 1; }
-    echo "$2,$(tr ' ' ',' < "$work/row.txt")" >> "$1"
-  }
-  # Test 5, as chung_ooi.cpp runs it (its inputs; v_t and dt of each run from test5.csv,
-  # columns 2 and 13); E doubled for the rigid plane.
+  # Every impact of tests 5 and 6 as chung_ooi ran it (its inputs, plane_impacts.csv), run
+  # for twice its contact steps; the velocity and spin afterwards go to test5_liggghts.csv or
+  # test6_liggghts.csv as "LABEL,vx,vy,vz,wx,wy,wz", in the order of test5.csv and test6.csv.
   echo "material,vx,vy,vz,wx,wy,wz" > "$out/test5_liggghts.csv"
-  for spec in "steel 4.16e11 0.30 7850" "polyethylene 2.0e9 0.40 1400"; do
-    set -- $spec
-    awk -F, -v m="$1" '$1 == m { print $2, $13 }' "$out/test5.csv" > "$work/runs"
-    while read -r vt dt; do
-      lig "$out/test5_liggghts.csv" "$1" 1.0e-5 "$2" "$3" "$4" 1.0 0.3 "$vt" -5.0 0 "$dt" 8000
-    done < "$work/runs"
-  done
-  # Test 6: Al alloy, R = 0.1 m, v_n = 0.2 m/s, e = 0.5, mu = 0.4; spin and dt from test6.csv
-  # (columns 1 and 14).
   echo "omega_in,vx,vy,vz,wx,wy,wz" > "$out/test6_liggghts.csv"
-  awk -F, 'NR > 1 { print $1, $14 }' "$out/test6.csv" > "$work/runs"
-  while read -r w dt; do
-    lig "$out/test6_liggghts.csv" "$w" 0.1 1.4e11 0.33 2700 0.5 0.4 0 -0.2 "$w" "$dt" 12000
+  tail -n +2 "$out/plane_impacts.csv" > "$work/runs"
+  while IFS=, read -r test label r young nu rho e mu vx vz wx dt steps; do
+    rm -f "$work/row.txt"
+    (cd "$work" && "$liggghts" -in "$here/liggghts/in.chung_ooi_wall" -var r "$r" \
+      -var young "$young" -var poisson "$nu" -var density "$rho" -var e "$e" -var mu "$mu" \
+      -var vx "$vx" -var vz "$vz" -var wx "$wx" -var dt "$dt" \
+      -var steps "$(awk -v n="$steps" 'BEGIN { printf "%d", 2 * n }')" \
+      -var out "$work/row.txt" -log none -screen none)
+    [ -s "$work/row.txt" ] || { echo "run_chung_ooi.sh: LIGGGHTS wrote no result for test $test, $label" >&2; exit 1; }
+    echo "$label,$(tr ' ' ',' < "$work/row.txt")" >> "$out/test${test}_liggghts.csv"
   done < "$work/runs"
   rm -rf "$work"
   echo "LIGGGHTS runs of tests 5 and 6: $out/test5_liggghts.csv, $out/test6_liggghts.csv"
