@@ -14,7 +14,14 @@ namespace {
 
 // How a run_state run went.
 struct RunStats {
-  std::uint64_t fused = 0, rebuilds = 0;
+  std::uint64_t fused = 0, rebuilds = 0, bounded = 0;
+};
+
+// What the kick does besides the kick (SimulationParams::bound_displacement,
+// accumulate_rotation).
+struct Kick {
+  bool bound_displacement = true;
+  bool accumulate_rotation = true;
 };
 
 // The fused step's settings: spheres per block (SimulationParams::fused_block), and the pair
@@ -28,7 +35,7 @@ struct Fusion {
 // the next step's kick and drift, but the last of a call's); 0: as step() calls.
 std::vector<double> run_state(int threads, std::uint64_t chunk = 1500, double damping = 0.0,
                               std::vector<double> weights = {}, Fusion fusion = {},
-                              RunStats* stats = nullptr) {
+                              RunStats* stats = nullptr, Kick kick = {}) {
   omp_set_num_threads(threads);
   Simulation s;
   const auto m = dem::test::add_material(s, "soft", 5e7, 0.3, 2500);
@@ -46,6 +53,8 @@ std::vector<double> run_state(int threads, std::uint64_t chunk = 1500, double da
   s.params.global_damping = 10 * damping;
   s.params.fused_block = fusion.block;
   s.params.add_reactions_from_spheres = fusion.add_reactions ? 0 : std::size_t(1) << 40;
+  s.params.bound_displacement = kick.bound_displacement;
+  s.params.accumulate_rotation = kick.accumulate_rotation;
   if (chunk == 0)
     for (int k = 0; k < 1500; ++k) s.step();
   else
@@ -58,7 +67,7 @@ std::vector<double> run_state(int threads, std::uint64_t chunk = 1500, double da
       EXPECT_NEAR(split[t], weights[t] / sum, 0.01) << "thread " << t;
   }
   EXPECT_EQ(s.pair_loop_adds_reactions(), fusion.add_reactions);
-  if (stats) *stats = RunStats{s.fused_steps(), s.counters().rebuilds};
+  if (stats) *stats = RunStats{s.fused_steps(), s.counters().rebuilds, s.bounded_steps()};
   const auto& p = s.particles();
   std::vector<double> out;
   for (const auto* a :
@@ -137,4 +146,47 @@ TEST(Determinism, AnySplitOfTheSpheresGivesTheSameBits) {
   }
   const auto three = run_state(3, 64, 0.0, {0.5, 0.1, 0.4});
   EXPECT_EQ(std::memcmp(one.data(), three.data(), one.size() * sizeof(double)), 0);
+}
+
+// The skin check by a bound on the largest displacement (the kicks read no x0 until the bound
+// could call for a rebuild) rebuilds on the same steps as measuring every step: the same
+// bits, fused or not, with damping, at one and two threads. The cloud falls and is
+// compressed, so the lists are rebuilt often and the bound must hand over to the measurement
+// before each rebuild.
+TEST(Determinism, BoundedSkinCheckRebuildsOnTheSameSteps) {
+  for (double damping : {0.0, 0.3})
+    for (auto [threads, block] : {std::pair{1, 1024}, {1, 0}, {2, 1024}}) {
+      RunStats measured, bounded;
+      const Fusion fusion{block, true};
+      const auto ref = run_state(threads, 64, damping, {}, fusion, &measured, Kick{false, true});
+      const auto other = run_state(threads, 64, damping, {}, fusion, &bounded, Kick{true, true});
+      ASSERT_EQ(ref.size(), other.size());
+      EXPECT_EQ(std::memcmp(ref.data(), other.data(), ref.size() * sizeof(double)), 0)
+          << threads << " threads, blocks of " << block << ", damping " << damping;
+      EXPECT_EQ(bounded.rebuilds, measured.rebuilds);
+      EXPECT_GE(measured.rebuilds, 10u) << "the scene should rebuild often";
+      EXPECT_EQ(measured.bounded, 0u);
+      // Most steps between two rebuilds are within the bound.
+      EXPECT_GT(bounded.bounded, 1500 / 4) << threads << " threads, damping " << damping;
+    }
+}
+
+// Without the accumulated rotation (a scene without dumps) the dynamics are the same bits;
+// only the rotation is left at zero.
+TEST(Determinism, RotationLeftOutChangesNothingElse) {
+  const auto with = run_state(1, 64, 0.3, {}, Fusion{1024, true}, nullptr, Kick{true, true});
+  const auto without = run_state(1, 64, 0.3, {}, Fusion{1024, true}, nullptr, Kick{true, false});
+  ASSERT_EQ(with.size(), without.size());
+  // Layout of run_state's vector: 12 particle arrays of n, then the springs and wall forces.
+  const std::size_t n = 1000, rot = 9 * n;
+  bool spun = false;
+  for (std::size_t k = 0; k < with.size(); ++k) {
+    if (k >= rot && k < rot + 3 * n) {
+      EXPECT_EQ(without[k], 0.0) << "rotation entry " << k - rot;
+      spun = spun || with[k] != 0.0;
+    } else {
+      ASSERT_EQ(std::memcmp(&with[k], &without[k], sizeof(double)), 0) << "entry " << k;
+    }
+  }
+  EXPECT_TRUE(spun) << "the spheres should have turned";
 }

@@ -272,6 +272,50 @@ TEST(Neighbour, ThreadHaloCopiesWhatTheOtherThreadWrites) {
   EXPECT_EQ(checkpoint_bytes(1, 300), checkpoint_bytes(2, 300));
 }
 
+// A checkpoint of a run that did not accumulate the rotation (a scene without dumps) cannot
+// be continued by one that records it: the rotations before the checkpoint are missing. The
+// other way round it continues; and a checkpoint taken while the skin check runs on its
+// displacement bound continues bit for bit (the bound and its mode are state).
+TEST(Neighbour, CheckpointsKeepTheSkinBoundAndRefuseAMissingRotation) {
+  auto make = [](bool rotation) {
+    auto s = std::make_unique<Simulation>();
+    make_scene(*s, 0.0004, 1, 0.5);
+    s->params.accumulate_rotation = rotation;
+    s->initialise();
+    return s;
+  };
+  auto save = [](Simulation& s) {
+    std::ostringstream os;
+    cereal::BinaryOutputArchive ar(os);
+    s.save_state(ar);
+    return os.str();
+  };
+  auto load = [](Simulation& s, const std::string& bytes) {
+    std::istringstream is(bytes);
+    cereal::BinaryInputArchive ar(is);
+    s.load_state(ar);
+  };
+  auto without = make(false);
+  without->run(40);
+  ASSERT_GT(without->bounded_steps(), 0u);
+  const std::string bytes = save(*without);
+  auto with = make(true);
+  try {
+    load(*with, bytes);
+    ADD_FAILURE() << "a checkpoint without the rotation loaded into a scene that records it";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("rotation was not accumulated up to step 40"),
+              std::string::npos)
+        << e.what();
+  }
+  auto again = make(false);
+  load(*again, bytes);
+  without->run(260);
+  again->run(260);
+  EXPECT_GT(without->counters().rebuilds, 1u);
+  EXPECT_EQ(save(*without), save(*again));
+}
+
 // The pair loop sums each sphere's i side block by block and adds the reaction on an earlier
 // sphere of its thread; the gather adds the other reactions (engine/src/kernels.cpp). The
 // force must be the plain sum in the order of pair_list.hpp, bit for bit: the sphere's own

@@ -20,6 +20,14 @@ TEST(Scene, PeerSceneLoads) {
   EXPECT_EQ(sc->steps, 30000u);
   EXPECT_DOUBLE_EQ(sc->sim.params.dt, 5e-7);
   EXPECT_DOUBLE_EQ(sc->sim.walls[5].velocity.z(), -0.01);
+  // No dumps: nothing reads the accumulated rotation, so it is not integrated.
+  EXPECT_FALSE(sc->sim.params.accumulate_rotation);
+}
+
+TEST(Scene, RotationIsAccumulatedWhenTheSceneWritesDumps) {
+  auto sc = load_scene(std::string(DEM_SOURCE_DIR) + "/scenes/triaxial/mono-periodic.toml");
+  EXPECT_GT(sc->output.dump_interval, 0u);
+  EXPECT_TRUE(sc->sim.params.accumulate_rotation);
 }
 
 TEST(Scene, EveryBadSceneHasItsOwnMessage) {

@@ -490,15 +490,19 @@ void Simulation::gather_forces() {
 }
 
 // The half kick of the spheres [a, b): v += h (f/m + g), w += h t/I, with Cundall's local
-// damping and global damping applied to f and t first; with Drift, then x += dt v and
-// rot += dt w, returning the largest squared displacement since the last rebuild and the
-// largest squared speed after the kick (Kicked; zero without Drift). With
+// damping and global damping applied to f and t first; with Drift, then x += dt v (and with
+// Rot, rot += dt w), returning the largest squared speed after the kick and, with Measure,
+// the largest squared displacement since the last rebuild (Kicked; zero otherwise). Without
+// Measure the pass reads no x0, y0, z0 and without Rot it neither reads nor writes the
+// accumulated rotation: 72 bytes a sphere less, 5.7 ns a sphere-step at 256k spheres
+// (docs/performance.md, 22 December 2026, third session; Simulation::advance bounds the
+// displacement instead). With
 // Close, the closing half kick of the step before (deferred by Simulation::run) comes first:
 // velocity Verlet's two half kicks on the same force, one after the other, in one pass
 // over the arrays instead of two (the same operations in the same order: the same bits).
 // Vectorised (`omp simd` over restrict pointers): the same operations in the same order as
 // a scalar loop, so the same bits.
-template <bool Damp, bool Drift, bool Close>
+template <bool Damp, bool Drift, bool Close, bool Measure, bool Rot>
 Kicked kick_range(ParticleStore& p, const SimulationParams& params, std::ptrdiff_t a,
                   std::ptrdiff_t b) {
   const double h = 0.5 * params.dt, dt = params.dt;
@@ -578,12 +582,16 @@ Kicked kick_range(ParticleStore& p, const SimulationParams& params, std::ptrdiff
       x[q] = xn;
       y[q] = yn;
       z[q] = zn;
-      rx[q] += dt * s0;
-      ry[q] += dt * s1;
-      rz[q] += dt * s2;
-      const double dx = xn - x0[q], dy = yn - y0[q], dz = zn - z0[q];
-      const double d2 = dx * dx + dy * dy + dz * dz;
-      max_d2 = d2 > max_d2 ? d2 : max_d2;
+      if constexpr (Rot) {
+        rx[q] += dt * s0;
+        ry[q] += dt * s1;
+        rz[q] += dt * s2;
+      }
+      if constexpr (Measure) {
+        const double dx = xn - x0[q], dy = yn - y0[q], dz = zn - z0[q];
+        const double d2 = dx * dx + dy * dy + dz * dz;
+        max_d2 = d2 > max_d2 ? d2 : max_d2;
+      }
       const double v2 = u0 * u0 + u1 * u1 + u2 * u2;
       max_v2 = v2 > max_v2 ? v2 : max_v2;
     }
@@ -591,23 +599,46 @@ Kicked kick_range(ParticleStore& p, const SimulationParams& params, std::ptrdiff
   return Kicked{max_d2, max_v2};
 }
 
-template <bool Drift, bool Close>
+template <bool Drift, bool Close, bool Measure, bool Rot>
 Kicked kick_spheres(ParticleStore& p, const SimulationParams& params, std::ptrdiff_t a,
                     std::ptrdiff_t b) {
   return params.local_damping > 0.0 || params.global_damping > 0.0
-             ? kick_range<true, Drift, Close>(p, params, a, b)
-             : kick_range<false, Drift, Close>(p, params, a, b);
+             ? kick_range<true, Drift, Close, Measure, Rot>(p, params, a, b)
+             : kick_range<false, Drift, Close, Measure, Rot>(p, params, a, b);
 }
 
 void Simulation::half_kick() {
   const auto [a, b] = partition_.mine(std::ptrdiff_t(p_.n_real));
-  kick_spheres<false, false>(p_, params, a, b);
+  kick_spheres<false, false, false, false>(p_, params, a, b);
 }
 
 Kicked Simulation::kick_drift_range(std::ptrdiff_t a, std::ptrdiff_t b) {
   // With a closing half kick pending (Simulation::run), it goes first, in the same pass.
-  return kick_pending_ ? kick_spheres<true, true>(p_, params, a, b)
-                       : kick_spheres<true, false>(p_, params, a, b);
+  auto kick = [&]<bool Close>() {
+    const bool measure = displacement_measured_, rot = params.accumulate_rotation;
+    if (measure)
+      return rot ? kick_spheres<true, Close, true, true>(p_, params, a, b)
+                 : kick_spheres<true, Close, true, false>(p_, params, a, b);
+    return rot ? kick_spheres<true, Close, false, true>(p_, params, a, b)
+               : kick_spheres<true, Close, false, false>(p_, params, a, b);
+  };
+  return kick_pending_ ? kick.template operator()<true>() : kick.template operator()<false>();
+}
+
+double Simulation::measure_displacement2() const {
+  // The kick's expression (kick_range with Measure), over the spheres as they stand.
+  const ParticleStore& p = p_;
+  const std::ptrdiff_t n = std::ptrdiff_t(p.n_real);
+  const double *x = p.x.data(), *y = p.y.data(), *z = p.z.data();
+  const double *x0 = p.x0.data(), *y0 = p.y0.data(), *z0 = p.z0.data();
+  double max_d2 = 0.0;
+#pragma omp simd reduction(max : max_d2)
+  for (std::ptrdiff_t q = 0; q < n; ++q) {
+    const double dx = x[q] - x0[q], dy = y[q] - y0[q], dz = z[q] - z0[q];
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    max_d2 = d2 > max_d2 ? d2 : max_d2;
+  }
+  return max_d2;
 }
 
 void Simulation::kick_drift() {

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <stdexcept>
 #include <string>
@@ -375,12 +376,18 @@ void Simulation::rebuild() {
   }
 
   // 8. Reference positions for the skin check.
+  double coord_max = 0.0;
   for (std::size_t q = 0; q < nr; ++q) {
     p.x0[q] = p.x[q];
     p.y0[q] = p.y[q];
     p.z0[q] = p.z[q];
+    coord_max = std::max({coord_max, std::abs(p.x[q]), std::abs(p.y[q]), std::abs(p.z[q])});
   }
   max_disp2_ = 0.0;
+  displacement_measured_ = !params.bound_displacement;
+  // The drift's rounding moves a sphere by at most half an ulp of its coordinates a step
+  // beyond dt |v|: sqrt(3)/2 ulp of the largest coordinate (within the skin of today's).
+  displacement_margin_ = 2.0 * std::numeric_limits<double>::epsilon() * (coord_max + skin);
   rebuild_requested_ = false;
   ++counters_.rebuilds;
   counters_.last_rebuild_step = counters_.step;

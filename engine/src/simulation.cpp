@@ -313,13 +313,30 @@ void Simulation::advance(bool close, bool may_fuse) {
   mark_phase(Phase::Wait);  // the closing barrier
   kick_pending_ = false;
   fused_steps_ += pairs_done_;
-  const double max_d2 = largest(kDisp2);
   for (auto& w : walls) {
     w.point += params.dt * w.velocity;
     w.moved_since_build += params.dt * w.velocity.norm();
   }
-  max_disp2_ = max_d2;
-  const bool rebuilt = need_rebuild(max_d2);
+  // The skin check. While the kicks do not measure the displacements (bound_displacement),
+  // the largest one is bounded by the last bound plus this drift's dt |v|max (and a margin
+  // for the rounding); once that bound could call for a rebuild, the displacements are
+  // measured, and from then on by every kick until the rebuild. A rebuild comes due exactly
+  // when the measured value calls for it, as with the measurement every step.
+  if (displacement_measured_) {
+    max_disp2_ = largest(kDisp2);
+  } else {
+    const double d =
+        (std::sqrt(max_disp2_) + params.dt * std::sqrt(largest(kSpeed2))) * (1.0 + 1e-12) +
+        displacement_margin_;
+    max_disp2_ = d * d;
+    if (!std::isfinite(d) || need_rebuild(max_disp2_)) {
+      max_disp2_ = measure_displacement2();
+      displacement_measured_ = true;
+    } else {
+      ++bounded_steps_;
+    }
+  }
+  const bool rebuilt = need_rebuild(max_disp2_);
   if (rebuilt && pairs_done_) {
     pairs_done_ = false;
     throw std::logic_error("fused step: a rebuild came due that fusion_safe() ruled out");

@@ -95,7 +95,7 @@ void Simulation::core_state(A& ar) {
   for (PlanarWall& w : walls) wall_state(ar, w);
   ar(params.dt, params.skin, params.gravity, params.local_damping, params.global_damping);
   ar(counters_.step, counters_.time, counters_.rebuilds, counters_.last_rebuild_step);
-  ar(rebuild_requested_, max_disp2_, ghost_begin_);
+  ar(rebuild_requested_, max_disp2_, displacement_measured_, displacement_margin_, ghost_begin_);
 }
 
 void Simulation::save_state(cereal::BinaryOutputArchive& ar) const {
@@ -108,6 +108,7 @@ void Simulation::save_state(cereal::BinaryOutputArchive& ar) const {
   self->p_.drop_halo();
   self->pairs_.drop_thread_halo();
   self->core_state(ar);
+  ar(params.accumulate_rotation);
   self->build_thread_halo();
   for (const auto& c : contributors_) c->save_state(ar);
   for (const auto& h : hooks_) h->save_state(ar);
@@ -128,6 +129,13 @@ void Simulation::load_state(cereal::BinaryInputArchive& ar) {
     throw std::runtime_error("checkpoint does not match the scene: step hooks '" + hooks +
                              "' in the checkpoint, '" + part_names(hooks_) + "' in the scene");
   core_state(ar);
+  bool rotation = true;
+  ar(rotation);
+  if (!rotation && params.accumulate_rotation)
+    throw std::runtime_error(
+        "checkpoint does not match the scene: the rotation was not accumulated up to step " +
+        std::to_string(counters_.step) +
+        " (a scene without dumps), and this scene's dumps record it ([output].dump_interval)");
   choose_pair_loop();
   measure_fusion_bounds();
   build_thread_halo();

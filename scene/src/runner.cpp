@@ -159,6 +159,9 @@ void write_summary(const std::string& path, const Scene& scene, const RunResult&
   std::fprintf(f, "  \"particle_steps_per_second\": %.6e,\n", r.particle_steps_per_second);
   std::fprintf(f, "  \"neighbour_rebuilds\": %llu,\n", (unsigned long long)sim.counters().rebuilds);
   std::fprintf(f, "  \"fused_steps\": %llu,\n", (unsigned long long)sim.fused_steps());
+  std::fprintf(f, "  \"bounded_skin_steps\": %llu,\n", (unsigned long long)sim.bounded_steps());
+  std::fprintf(f, "  \"rotation_accumulated\": %s,\n",
+               sim.params.accumulate_rotation ? "true" : "false");
   std::fprintf(f, "  \"thread_split\": [");
   const std::vector<double> split = sim.thread_split();
   for (std::size_t t = 0; t < split.size(); ++t) std::fprintf(f, "%s%.4f", t ? ", " : "", split[t]);

@@ -438,6 +438,8 @@ std::unique_ptr<Scene> load_scene(const std::string& path) {
             "must be in [0, 1)");
   sim.params.global_damping = s.number_or("global_damping", 0.0);
   s.require(sim.params.global_damping >= 0.0, "global_damping", "must be >= 0");
+  const bool rotation_given = s.has("accumulate_rotation");
+  const bool rotation = s.boolean_or("accumulate_rotation", true);
   s.finish();
 
   if (top.has("stability")) {
@@ -471,6 +473,13 @@ std::unique_ptr<Scene> load_scene(const std::string& path) {
     o.require(sc->output.checkpoint_seconds >= 0.0, "checkpoint_seconds", "must be >= 0");
     o.finish();
   }
+  // The accumulated rotation is read only by the dumps: integrated when the scene writes
+  // them, unless [simulation].accumulate_rotation says otherwise (but never off with dumps).
+  const bool dumps = sc->output.dump_interval > 0;
+  if (rotation_given && !rotation && dumps)
+    s.fail("accumulate_rotation",
+           "must be true when the scene writes dumps ([output].dump_interval): they record it");
+  sim.params.accumulate_rotation = rotation_given ? rotation : dumps;
   top.finish();
   return sc;
 }

@@ -101,6 +101,7 @@ Expanded expand(const GenerateSpec& s, const Packing& pk, const std::vector<doub
   sim.params.dt = s.dt_rayleigh_fraction * sim.rayleigh_time_step() / pk.radii[0] * nominal[0];
   sim.params.skin = 0.2 * r_max;
   sim.params.local_damping = s.local_damping;
+  sim.params.accumulate_rotation = false;  // the particle file it writes holds no rotation
   sim.initialise();
 
   const double start_scale = pk.radii[0] / nominal[0];

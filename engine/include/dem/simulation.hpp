@@ -103,6 +103,16 @@ struct SimulationParams {
   // steps that cannot need a neighbour rebuild (Simulation::fusion_safe); 0: never. The
   // same bits either way (docs/performance.md, 22 December 2026).
   std::ptrdiff_t fused_block = 1024;
+  // The skin check: with bound_displacement, the kick measures every sphere's displacement
+  // since the rebuild only once a bound on the largest one (the last measured value plus
+  // dt times each step's largest speed) could be past need_rebuild's limit; until then it
+  // reads no x0, y0, z0. The same rebuilds, so the same bits; false measures every step
+  // (tests). Simulation::advance.
+  bool bound_displacement = true;
+  // The accumulated rotation (ParticleStore::rotx, roty, rotz) is integrated only when
+  // this is set; nothing in the dynamics reads it, only the dumps (a scene without dumps
+  // turns it off: scene.cpp).
+  bool accumulate_rotation = true;
 };
 
 /// The kick-and-drift pass's maxima over its spheres: the squared displacement since the
@@ -176,7 +186,8 @@ class Simulation {
   const RunCounters& counters() const { return counters_; }
   /// The largest distance a sphere has moved since the last neighbour rebuild (as of the
   /// last drift; 0 right after a rebuild).
-  double max_displacement_since_rebuild() const { return std::sqrt(max_disp2_); }
+  /// The largest displacement of a sphere since the last rebuild, measured.
+  double max_displacement_since_rebuild() const { return std::sqrt(measure_displacement2()); }
   PhaseTimers& timers() { return timers_; }
   const PhaseTimers& timers() const { return timers_; }
   KernelFeatures features() const { return features_; }
@@ -191,6 +202,9 @@ class Simulation {
   bool pair_loop_adds_reactions() const { return add_reactions_; }
   /// The steps run as fused steps (SimulationParams::fused_block) since the start.
   std::uint64_t fused_steps() const { return fused_steps_; }
+  /// The steps whose skin check used the displacement bound, not a measurement
+  /// (SimulationParams::bound_displacement), since the start.
+  std::uint64_t bounded_steps() const { return bounded_steps_; }
   /// Overrides the kernel chosen from the scene (for tests and benchmarks).
   void force_features(const KernelFeatures& f);
 
@@ -321,8 +335,15 @@ class Simulation {
   bool features_forced_ = false;
   bool initialised_ = false;
   bool rebuild_requested_ = false;
+  // The largest squared displacement since the rebuild as the skin check knows it: measured
+  // by the kicks while displacement_measured_, otherwise an upper bound (advance()).
   double max_disp2_ = 0.0;
-  static constexpr int kPad = 8;  // one cache line per thread
+  bool displacement_measured_ = true;
+  // What a bound step adds for the rounding of the drift: a few ulps of the largest
+  // coordinate (set at each rebuild).
+  double displacement_margin_ = 0.0;
+  double measure_displacement2() const;  // over the real spheres, the kick's expression
+  static constexpr int kPad = 8;         // one cache line per thread
   // Per thread, at [t * kPad + stat]: this step's largest squared displacement since the
   // rebuild, speed after the kick, pair force and wall-contact force (the skin check and
   // fusion_safe's bound).
@@ -333,6 +354,7 @@ class Simulation {
   int wall_touch_max_ = 0;
   double inv_mass_max_ = 0.0;
   std::uint64_t fused_steps_ = 0;
+  std::uint64_t bounded_steps_ = 0;
   // The spheres' split among the threads (partition.hpp), and each thread's time in the
   // force pass's loops (not at its barrier) over busy_steps_ steps since the last split.
   Partition partition_;

@@ -17,7 +17,7 @@ namespace dem::scene {
 
 class Outputs;
 
-inline constexpr std::uint32_t kCheckpointVersion = 6;
+inline constexpr std::uint32_t kCheckpointVersion = 7;
 
 struct CheckpointHeader {
   std::string scene_name;
