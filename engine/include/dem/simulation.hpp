@@ -116,7 +116,8 @@ struct SimulationParams {
 };
 
 /// The kick-and-drift pass's maxima over its spheres: the squared displacement since the
-/// last rebuild and the squared speed after the kick.
+/// last rebuild (zero when the pass does not measure it: SimulationParams::bound_displacement)
+/// and the squared speed after the kick.
 struct Kicked {
   double d2, v2;
 };
