@@ -385,8 +385,9 @@ void Simulation::rebuild() {
   }
   max_disp2_ = 0.0;
   displacement_measured_ = !params.bound_displacement;
-  // The drift's rounding moves a sphere by at most half an ulp of its coordinates a step
-  // beyond dt |v|: sqrt(3)/2 ulp of the largest coordinate (within the skin of today's).
+  // The skin check's bound (Simulation::advance) adds this a step for the drift's rounding,
+  // at most half an ulp of each coordinate beyond dt |v|: sqrt(3)/2 ulp of the largest
+  // coordinate a sphere can reach before the next rebuild (today's largest plus the skin).
   displacement_margin_ = 2.0 * std::numeric_limits<double>::epsilon() * (coord_max + skin);
   rebuild_requested_ = false;
   ++counters_.rebuilds;
