@@ -241,9 +241,9 @@ bool Membrane::displaced_beyond_limit(const Simulation& sim) {
   const ParticleStore& p = sim.particles();
   const double limit = p_.displacement_limit;
   // |x - ref| <= |x - x0| + |x0 - ref|, x0 being the positions at the last neighbour
-  // rebuild: the engine tracks max |x - x0| every step, and max |x0 - ref| changes only at a
-  // rebuild or an update. The exact (serial) pass over all spheres is needed only when this
-  // bound reaches the limit; the answer is the same either way.
+  // rebuild: the engine bounds max |x - x0| every step (its skin check), and max |x0 - ref|
+  // changes only at a rebuild or an update. The exact (serial) pass over all spheres is
+  // needed only when this bound reaches the limit; the answer is the same either way.
   const std::pair<std::uint64_t, std::uint64_t> key{seen_rebuilds_, updates_};
   if (offset_key_ != key) {
     double m = 0.0;
@@ -254,7 +254,7 @@ bool Membrane::displaced_beyond_limit(const Simulation& sim) {
     ref_offset_ = std::sqrt(m);
     offset_key_ = key;
   }
-  const double bound = sim.max_displacement_since_rebuild() + ref_offset_;
+  const double bound = sim.displacement_bound_since_rebuild() + ref_offset_;
   if (bound < limit * (1.0 - 1e-9)) return false;
   double worst = 0.0;
   for (std::size_t q = 0; q < p.n_real; ++q) {

@@ -187,8 +187,13 @@ class Simulation {
   const RunCounters& counters() const { return counters_; }
   /// The largest distance a sphere has moved since the last neighbour rebuild (as of the
   /// last drift; 0 right after a rebuild).
-  /// The largest displacement of a sphere since the last rebuild, measured.
-  double max_displacement_since_rebuild() const { return std::sqrt(measure_displacement2()); }
+  /// At least the largest displacement of a sphere since the last rebuild: the value the
+  /// kicks measured, or the skin check's bound on it (SimulationParams::bound_displacement).
+  /// Exact only while they measure; measure_displacement2() is the exact value.
+  double displacement_bound_since_rebuild() const { return std::sqrt(max_disp2_); }
+  /// The largest squared displacement since the last rebuild, measured: a pass over the real
+  /// spheres with the kick's expression.
+  double measure_displacement2() const;
   PhaseTimers& timers() { return timers_; }
   const PhaseTimers& timers() const { return timers_; }
   KernelFeatures features() const { return features_; }
@@ -343,7 +348,6 @@ class Simulation {
   // What a bound step adds for the rounding of the drift: a few ulps of the largest
   // coordinate (set at each rebuild).
   double displacement_margin_ = 0.0;
-  double measure_displacement2() const;  // over the real spheres, the kick's expression
   static constexpr int kPad = 8;         // one cache line per thread
   // Per thread, at [t * kPad + stat]: this step's largest squared displacement since the
   // rebuild, speed after the kick, pair force and wall-contact force (the skin check and
