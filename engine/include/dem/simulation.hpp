@@ -348,7 +348,7 @@ class Simulation {
   // What a bound step adds for the rounding of the drift: a few ulps of the largest
   // coordinate (set at each rebuild).
   double displacement_margin_ = 0.0;
-  static constexpr int kPad = 8;         // one cache line per thread
+  static constexpr int kPad = 8;  // one cache line per thread
   // Per thread, at [t * kPad + stat]: this step's largest squared displacement since the
   // rebuild, speed after the kick, pair force and wall-contact force (the skin check and
   // fusion_safe's bound).
