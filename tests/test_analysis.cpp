@@ -1,7 +1,6 @@
 // The dump analyses (analysis/core): regions, average stress, fabric, coordination, forces,
 // rotations, shape and frame streaming, on frames built in memory (no simulation).
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -16,6 +15,7 @@
 #include "dem/analysis/measures.hpp"
 #include "dem/analysis/region.hpp"
 #include "dem/dump.hpp"
+#include "scratch.hpp"
 
 namespace fs = std::filesystem;
 using namespace dem::analysis;
@@ -239,8 +239,7 @@ TEST(AnalysisRegion, ErrorsNameTheKeyAndValue) {
 }
 
 TEST(AnalysisRegion, TomlFileAndItsErrors) {
-  const fs::path dir =
-      fs::temp_directory_path() / ("dem_analysis_toml_" + std::to_string(::getpid()));
+  const fs::path dir = dem::test::scratch_path("dem_analysis_toml");
   fs::create_directories(dir);
   const std::string good = (dir / "regions.toml").string();
   std::ofstream(good)
@@ -734,9 +733,7 @@ TEST(AnalysisRegions, PaperRegionsAndZones) {
 class AnalysisFrames : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("dem_analysis_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    dir_ = dem::test::scratch_path_of_test("dem_analysis");
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }

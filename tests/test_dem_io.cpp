@@ -2,7 +2,6 @@
 // decoded back, and the refusals.
 #include <gtest/gtest.h>
 
-#include <unistd.h>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -13,6 +12,7 @@
 
 #include "commands_io.hpp"
 #include "dem/dump.hpp"
+#include "scratch.hpp"
 
 namespace fs = std::filesystem;
 using dem::dump::Frame;
@@ -22,9 +22,7 @@ namespace {
 class DemIoTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ =
-        fs::temp_directory_path() / ("dem_io_" + std::to_string(::getpid()) + "_" + info->name());
+    dir_ = dem::test::scratch_path_of_test("dem_io");
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }

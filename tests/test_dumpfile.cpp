@@ -2,7 +2,6 @@
 // file-naming message per kind of corruption.
 #include <gtest/gtest.h>
 
-#include <unistd.h>
 #include <bit>
 #include <cstring>
 #include <filesystem>
@@ -15,6 +14,7 @@
 #include <vector>
 
 #include "dem/dump.hpp"
+#include "scratch.hpp"
 
 namespace fs = std::filesystem;
 using namespace dem::dump;
@@ -26,9 +26,7 @@ namespace {
 class DumpFileTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ =
-        fs::temp_directory_path() / ("dem_dump_" + std::to_string(::getpid()) + "_" + info->name());
+    dir_ = dem::test::scratch_path_of_test("dem_dump");
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }

@@ -1,13 +1,13 @@
 // Scene files: the shipped scenes load; every malformed scene gives its own message, naming
 // the file, the key and the line.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 
 #include "dem/scene/scene.hpp"
 #include "dem/scene/toml_reader.hpp"
+#include "scratch.hpp"
 
 namespace fs = std::filesystem;
 using dem::scene::InputError;
@@ -68,8 +68,7 @@ TEST(Scene, EveryBadSceneHasItsOwnMessage) {
 }
 
 TEST(Scene, InlineParticleListLoads) {
-  const fs::path f =
-      fs::temp_directory_path() / ("dem_test_inline_list_" + std::to_string(::getpid()) + ".toml");
+  const fs::path f = dem::test::scratch_path("dem_test_inline_list") += ".toml";
   {
     std::ofstream out(f);
     out << "[simulation]\nsteps = 10\ndt = 1e-7\n\n[[material]]\nname = \"glass\"\n"

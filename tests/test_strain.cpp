@@ -2,7 +2,6 @@
 // is known, built in memory as dump frames (no simulation).
 #include <gtest/gtest.h>
 
-#include <unistd.h>
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +13,7 @@
 #include "dem/analysis/region.hpp"
 #include "dem/analysis/strain.hpp"
 #include "dem/dump.hpp"
+#include "scratch.hpp"
 
 namespace {
 
@@ -435,9 +435,7 @@ TEST(StrainMatch, UnwrapAndAmbiguous) {
 
 // The streamed dump: frames found by step and by index, missing frames named.
 TEST(StrainDump, ReadFramePair) {
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("test_strain_" + std::to_string(::getpid()) + ".bin"))
-                               .string();
+  const std::string path = (dem::test::scratch_path("test_strain") += ".bin").string();
   {
     dem::dump::Writer w;
     w.set_fsync(false);

@@ -4,7 +4,6 @@
 // platen balance, dilation after the peak and a peak stress ratio inside a wide physical band
 // (the paper's monodisperse DEM peak is sin 19.2 deg = 0.329; SPEC.md §5).
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -20,6 +19,7 @@
 #include "dem/scene/scene.hpp"
 #include "dem/scene/triaxial.hpp"
 #include "dem/specimen/generate.hpp"
+#include "scratch.hpp"
 
 namespace dem {
 namespace {
@@ -141,12 +141,6 @@ std::unique_ptr<scene::Scene> run_in(const fs::path& dir) {
   return sc;
 }
 
-// A scratch folder of this process (so that two test runs at once, say two builds' suites,
-// do not share and remove each other's files).
-fs::path scratch_dir(const std::string& name) {
-  return fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()));
-}
-
 // A number of DIR/out/summary.json.
 double summary_number(const fs::path& dir, const std::string& key) {
   std::ifstream js(dir / "out" / "summary.json");
@@ -157,7 +151,7 @@ double summary_number(const fs::path& dir, const std::string& key) {
 }
 
 TEST(Triaxial, SmallQuadrantEndToEnd) {
-  const fs::path dir = scratch_dir("dem_test_triaxial");
+  const fs::path dir = dem::test::scratch_path("dem_test_triaxial");
   fs::remove_all(dir);
   fs::create_directories(dir);
 
@@ -252,7 +246,7 @@ TEST(Triaxial, SmallQuadrantEndToEnd) {
 // trigger is at 50%: the stage's updates come, only during consolidation and only when the
 // radial stress is off by more than 1%; with a stage tolerance above the membrane's none come.
 TEST(Triaxial, ConsolidationUpdatesTheMembraneBeyondTheStageTolerance) {
-  const fs::path dir = scratch_dir("dem_test_triaxial_consolidation");
+  const fs::path dir = dem::test::scratch_path("dem_test_triaxial_consolidation");
   struct Case {
     double stage_tolerance;
     bool expect_stage_updates;
@@ -294,7 +288,7 @@ TEST(Triaxial, ConsolidationUpdatesTheMembraneBeyondTheStageTolerance) {
 // ramp_from (sigma3 / ramp_from)^(k / ramp_steps), sigma3 from ramp_steps on, and the stage
 // does not end before the ramp.
 TEST(Triaxial, ConsolidationRampsThePressureGeometrically) {
-  const fs::path dir = scratch_dir("dem_test_triaxial_ramp");
+  const fs::path dir = dem::test::scratch_path("dem_test_triaxial_ramp");
   fs::remove_all(dir);
   fs::create_directories(dir);
   SmallScene text;
@@ -336,7 +330,7 @@ TEST(Triaxial, ConsolidationRampsThePressureGeometrically) {
 // the quasi-static check is on the net vertical force F_top - F_bottom + F_side_z (the
 // membrane's forces are horizontal). With periodic boundaries side_force_z_N is 0.
 TEST(Triaxial, RadialWallsCarryTheVerticalForceThePlatensDoNotShare) {
-  const fs::path dir = scratch_dir("dem_test_triaxial_walls");
+  const fs::path dir = dem::test::scratch_path("dem_test_triaxial_walls");
   fs::remove_all(dir);
   fs::create_directories(dir);
   specimen::GenerateSpec g = small_spec(true, 0.68, 0.03);
