@@ -310,9 +310,15 @@ TEST(Neighbour, CheckpointsKeepTheSkinBoundAndRefuseAMissingRotation) {
   }
   auto again = make(false);
   load(*again, bytes);
+  // The bound and whether the kicks measure come back: the same bound, and the next steps
+  // run on it (or on a measurement) alike. (A restart that lost them would give the same bits
+  // but measure where the run did not.)
+  EXPECT_EQ(again->displacement_bound_since_rebuild(), without->displacement_bound_since_rebuild());
+  const std::uint64_t b0 = without->bounded_steps();
   without->run(260);
   again->run(260);
   EXPECT_GT(without->counters().rebuilds, 1u);
+  EXPECT_EQ(again->bounded_steps(), without->bounded_steps() - b0);
   EXPECT_EQ(save(*without), save(*again));
 }
 

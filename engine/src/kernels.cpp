@@ -489,6 +489,13 @@ void Simulation::gather_forces() {
   }
 }
 
+// A sphere's squared displacement since the rebuild: the one expression of the kick's
+// measurement and of Simulation::measure_displacement2 (the same bits either way).
+inline double displacement2(double x, double y, double z, double x0, double y0, double z0) {
+  const double dx = x - x0, dy = y - y0, dz = z - z0;
+  return dx * dx + dy * dy + dz * dz;
+}
+
 // The half kick of the spheres [a, b): v += h (f/m + g), w += h t/I, with Cundall's local
 // damping and global damping applied to f and t first; with Drift, then x += dt v (and with
 // Rot, rot += dt w), returning the largest squared speed after the kick and, with Measure,
@@ -588,8 +595,7 @@ Kicked kick_range(ParticleStore& p, const SimulationParams& params, std::ptrdiff
         rz[q] += dt * s2;
       }
       if constexpr (Measure) {
-        const double dx = xn - x0[q], dy = yn - y0[q], dz = zn - z0[q];
-        const double d2 = dx * dx + dy * dy + dz * dz;
+        const double d2 = displacement2(xn, yn, zn, x0[q], y0[q], z0[q]);
         max_d2 = d2 > max_d2 ? d2 : max_d2;
       }
       const double v2 = u0 * u0 + u1 * u1 + u2 * u2;
@@ -626,7 +632,6 @@ Kicked Simulation::kick_drift_range(std::ptrdiff_t a, std::ptrdiff_t b) {
 }
 
 double Simulation::measure_displacement2() const {
-  // The kick's expression (kick_range with Measure), over the spheres as they stand.
   const ParticleStore& p = p_;
   const std::ptrdiff_t n = std::ptrdiff_t(p.n_real);
   const double *x = p.x.data(), *y = p.y.data(), *z = p.z.data();
@@ -634,8 +639,7 @@ double Simulation::measure_displacement2() const {
   double max_d2 = 0.0;
 #pragma omp simd reduction(max : max_d2)
   for (std::ptrdiff_t q = 0; q < n; ++q) {
-    const double dx = x[q] - x0[q], dy = y[q] - y0[q], dz = z[q] - z0[q];
-    const double d2 = dx * dx + dy * dy + dz * dz;
+    const double d2 = displacement2(x[q], y[q], z[q], x0[q], y0[q], z0[q]);
     max_d2 = d2 > max_d2 ? d2 : max_d2;
   }
   return max_d2;

@@ -185,11 +185,10 @@ class Simulation {
   const PairList& pairs() const { return pairs_; }
   const WallContactList& wall_contacts() const { return wall_contacts_; }
   const RunCounters& counters() const { return counters_; }
-  /// The largest distance a sphere has moved since the last neighbour rebuild (as of the
-  /// last drift; 0 right after a rebuild).
-  /// At least the largest displacement of a sphere since the last rebuild: the value the
-  /// kicks measured, or the skin check's bound on it (SimulationParams::bound_displacement).
-  /// Exact only while they measure; measure_displacement2() is the exact value.
+  /// At least the largest displacement of a sphere since the last neighbour rebuild, as of the
+  /// last drift (0 right after a rebuild): the value the kicks measured, or the skin check's
+  /// bound on it (SimulationParams::bound_displacement). Exact only while they measure;
+  /// measure_displacement2() is the exact value.
   double displacement_bound_since_rebuild() const { return std::sqrt(max_disp2_); }
   /// The largest squared displacement since the last rebuild, measured: a pass over the real
   /// spheres with the kick's expression.
