@@ -214,6 +214,20 @@ TEST(Triaxial, SmallQuadrantEndToEnd) {
   const auto& last = rows.back();
   EXPECT_GT(last[eps], peak_eps);
   EXPECT_GT(last[vol], 0.0);
+  // summary.json's mean stress is the specimen's (it was 0: the platens enclose no volume by
+  // themselves), tr(sum f (x) l) / 3 V over the sphere-sphere contacts and the envelope's
+  // volume V = A_env H. Those contacts carry sigma1 A between the centres of the spheres on
+  // the platens, H - 2r apart, and sigma3 over S' (A H), so their mean stress is
+  // A / A_env (sigma1 (1 - 2r / H) + 2 sigma3) / 3 of the last row. The row's forces are means
+  // over its interval, and the stress still rises at its end (here 5.5% apart;
+  // (sigma1 + 2 sigma3) / 3 alone is 17% off, and 0 was 100%).
+  const double h = last[col("height_m")];
+  const double a_ratio = last[col("area_m2")] / last[col("envelope_area_m2")];
+  const double p_end = a_ratio *
+                       (last[col("sigma1_area_corrected_Pa")] * (1.0 - 2.0 * 0.0025 / h) +
+                        2.0 * last[col("sigma3_Pa")]) /
+                       3.0;
+  EXPECT_NEAR(summary_number(dir, "mean_stress_pa"), p_end, 0.1 * p_end);
   // summary.json has the peak angles.
   std::ifstream js(dir / "out" / "summary.json");
   const std::string summary((std::istreambuf_iterator<char>(js)), {});

@@ -32,6 +32,10 @@ Triaxial::Triaxial(const TriaxialParams& p, std::shared_ptr<membrane::Membrane> 
                                                               p_.servo_gain, p_.servo_max_velocity);
 }
 
+SpecimenState Triaxial::measure(const Simulation& sim) const {
+  return measure_specimen(sim, *mem_, p_.bottom_wall, p_.top_wall);
+}
+
 double Triaxial::consolidation_pressure(std::uint64_t k) const {
   if (p_.ramp_steps == 0 || k >= p_.ramp_steps) return s3_;
   return p_.ramp_from * std::pow(s3_ / p_.ramp_from, double(k) / double(p_.ramp_steps));
@@ -58,7 +62,7 @@ void Triaxial::after_step(Simulation& sim) {
     servo_top_->after_step(sim);
     if (servo_bottom_) servo_bottom_->after_step(sim);
     if (k % p_.check_interval != 0) return;
-    const SpecimenState s = measure_specimen(sim, *mem_, p_.bottom_wall, p_.top_wall);
+    const SpecimenState s = measure(sim);
     servo_top_->set_area(s.area);
     if (servo_bottom_) servo_bottom_->set_area(s.area);
     // Errors against the pressure of the moment (sigma3 once the ramp is over). The radial
@@ -127,7 +131,7 @@ void Triaxial::after_step(Simulation& sim) {
 }
 
 void Triaxial::start_shear(Simulation& sim) {
-  s0_ = measure_specimen(sim, *mem_, p_.bottom_wall, p_.top_wall);
+  s0_ = measure(sim);
   n0_ = sim.particles().size();
   h0_ = s0_.height;
   const ParticleStore& p = sim.particles();
@@ -193,7 +197,7 @@ bool Triaxial::row_due(const Simulation& sim) const {
 }
 
 MacroRow Triaxial::row(const Simulation& sim) {
-  SpecimenState s = measure_specimen(sim, *mem_, p_.bottom_wall, p_.top_wall);
+  SpecimenState s = measure(sim);
   if (summed_ > 0) {
     s.top_force = sum_top_ / double(summed_);
     s.bottom_force = sum_bottom_ / double(summed_);

@@ -109,6 +109,8 @@ class Triaxial : public StepHook {
   double inertial_number() const { return inertial_; }
   double axial_strain_rate() const { return rate_; }
   const SpecimenState& initial() const { return s0_; }
+  /// The specimen now: its volume inside the membrane's envelope, stresses, void ratio.
+  SpecimenState measure(const Simulation& sim) const;
 
  private:
   void start_shear(Simulation& sim);
