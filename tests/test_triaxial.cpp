@@ -6,7 +6,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
@@ -308,7 +310,7 @@ TEST(Triaxial, ConsolidationRampsThePressureGeometrically) {
   SmallScene text;
   text.membrane = "stress_tolerance = 0.02";
   text.consolidation = "tolerance = 0.01\nramp_from = 3.0e6\nramp_steps = 6000\nmax_steps = 60000";
-  text.output = "timeseries_interval = 100";
+  text.output = "timeseries_interval = 100\nprogress_seconds = 0.002";
   write_small_scene(dir / "scene.toml", text);
   auto sc = scene::load_scene((dir / "scene.toml").string());
   const scene::Triaxial& tx = *sc->triaxial;
@@ -317,8 +319,34 @@ TEST(Triaxial, ConsolidationRampsThePressureGeometrically) {
   EXPECT_DOUBLE_EQ(tx.consolidation_pressure(6000), 8.0e4);
   EXPECT_DOUBLE_EQ(tx.consolidation_pressure(60000), 8.0e4);
   EXPECT_DOUBLE_EQ(sc->membrane->params().pressure, 3.0e6);  // before the first step
-  run_quietly(*sc, dir);
+  {
+    scene::RunOptions opt;
+    opt.out_dir = (dir / "out").string();
+    opt.log = std::fopen((dir / "log.txt").string().c_str(), "w");
+    ASSERT_TRUE(opt.log);
+    scene::run_scene(*sc, opt);
+    std::fclose(opt.log);
+  }
   ASSERT_TRUE(tx.done());
+  // The progress lines: the ramp has an ETA (its steps are known), the rest of consolidation
+  // none (it ends at rest), shearing one.
+  {
+    std::ifstream log(dir / "log.txt");
+    int ramp = 0, rest = 0, shear = 0;
+    for (std::string line; std::getline(log, line);) {
+      const auto has = [&](const char* t) { return line.find(t) != std::string::npos; };
+      const auto eta_known = [&](const char* of) {
+        const std::size_t at = line.find(of);
+        return at != std::string::npos && std::isdigit(line[at + std::strlen(of)]);
+      };
+      if (has("consolidation, pressure ramp")) ramp += eta_known("ramp ETA ") ? 1 : -1000;
+      if (has("consolidation, stresses")) rest += has("stage ETA --:--") ? 1 : -1000;
+      if (has("  shear, axial strain")) shear += eta_known("stage ETA ") ? 1 : -1000;
+    }
+    EXPECT_GT(ramp, 0);
+    EXPECT_GT(rest, 0);
+    EXPECT_GT(shear, 0);
+  }
   EXPECT_DOUBLE_EQ(tx.confining_pressure(), 8.0e4);
   EXPECT_DOUBLE_EQ(sc->membrane->params().pressure, 8.0e4);
 

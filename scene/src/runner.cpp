@@ -56,10 +56,10 @@ class Progress {
                  tty_ ? "   " : "\n");
     std::fflush(out_);
   }
-  /// A staged run: `fraction` of the current stage done (the stage's elapsed time gives
-  /// its ETA), with a label for the stage.
+  /// A staged run: `fraction` of the current stage (or of its part `eta_of`, which starts
+  /// with it) done, whose elapsed time gives the ETA, with a label for the stage.
   void update_stage(std::uint64_t done, std::size_t n, double fraction, const std::string& label,
-                    bool new_stage) {
+                    bool new_stage, const char* eta_of) {
     if (quiet_ || !out_) return;
     const auto now = clock::now();
     if (new_stage) stage_start_ = now, stage_steps_ = done;
@@ -69,9 +69,9 @@ class Progress {
     const double st = std::chrono::duration<double>(now - stage_start_).count();
     const double eta = fraction > 0 ? st * (1.0 - fraction) / fraction : NAN;
     const double rate = st > 0 ? double(done - stage_steps_) * double(n) / st : 0.0;
-    std::fprintf(out_, "%sstep %llu  %s  elapsed %s  stage ETA %s  %.3g particle-steps/s%s",
+    std::fprintf(out_, "%sstep %llu  %s  elapsed %s  %s ETA %s  %.3g particle-steps/s%s",
                  tty_ ? "\r" : "", (unsigned long long)done, label.c_str(),
-                 format_duration(el).c_str(), format_duration(eta).c_str(), rate,
+                 format_duration(el).c_str(), eta_of, format_duration(eta).c_str(), rate,
                  tty_ ? "   " : "\n");
     std::fflush(out_);
   }
@@ -343,7 +343,7 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
         const bool new_stage = tx->stage() != stage;
         stage = tx->stage();
         progress.update_stage(steps_done + 1, sim.particles().size(), tx->progress(), tx->status(),
-                              new_stage);
+                              new_stage, tx->ramping() ? "ramp" : "stage");
       } else {
         progress.update(steps_done + 1, sim.particles().size());
       }

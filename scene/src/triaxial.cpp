@@ -53,6 +53,7 @@ void Triaxial::after_step(Simulation& sim) {
       }
     }
     const std::uint64_t k = step - stage_start_;
+    ramp_k_ = k;
     const double pk = consolidation_pressure(k);  // for the next step
     if (p_.ramp_steps > 0 && k <= p_.ramp_steps) {
       mem_->set_pressure(pk);
@@ -168,7 +169,7 @@ void Triaxial::start_shear(Simulation& sim) {
 double Triaxial::progress() const {
   switch (stage_) {
     case Stage::Consolidation:
-      return 0.0;
+      return ramping() ? double(ramp_k_) / double(p_.ramp_steps) : 0.0;
     case Stage::Shear:
       return std::clamp(strain_ / p_.axial_strain, 0.0, 1.0);
     default:
