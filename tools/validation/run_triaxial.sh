@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The triaxial validation (issue 5): runs the scenes of scenes/triaxial/ (all, or those named)
 # into RUNS (default out/validation), then writes the report section of docs/validation.md
-# and its figures (tools/validation/triaxial_report.py). Hours on 2 cores for all of them:
-# about 6 minutes per 4,000-sphere run, more for the 10,000-sphere and full-cylinder ones.
+# and its figures (tools/validation/triaxial_report.py). On this 2-core machine (22 December
+# 2026): 1.7-2.1 minutes per 4,000-sphere run, 4.3 for the 10,000-sphere quadrant, 7.2 for the
+# full cylinder, 45 minutes for the 22 scenes.
 #   tools/validation/run_triaxial.sh [scene-name ...]        e.g. mono-periodic poly-periodic
 # A scene whose run folder already has summary.json is not run again (delete it to redo).
 set -euo pipefail
