@@ -782,6 +782,29 @@ TEST_F(AnalysisFrames, SelectionStreamsAndResolves) {
   EXPECT_EQ(eps.source(), "first frame");
 }
 
+// With a triaxial run's macro.csv, H0 is the gap when shearing started, and frames before
+// that step (consolidation) are no candidates for strain=E: here frame 1 (gap 0.9, strain
+// -0.125) would be nearest to -0.1 without that rule; frame 2 (shearing starts, strain 0) is.
+TEST_F(AnalysisFrames, StrainSelectionSkipsFramesBeforeShearing) {
+  const std::string p = write_dump(5);
+  const fs::path macro = dir_ / "macro.csv";
+  std::ofstream(macro) << "step,axial_strain,height_m\n200,0,0.8\n300,0.125,0.7\n";
+  auto run = [&](const std::string& spec, AxialStrain eps) {
+    std::vector<std::size_t> got;
+    for_each_frame(p, FrameSelection::parse(spec), &eps,
+                   [&](const Frame&, std::size_t k) { got.push_back(k); });
+    return got;
+  };
+  const AxialStrain from_macro = AxialStrain::from_macro(macro.string());
+  EXPECT_EQ(from_macro.first_step(), 200);
+  EXPECT_NEAR(from_macro.reference_height(), 0.8, 1e-12);
+  EXPECT_EQ(run("strain=-0.1", from_macro), (std::vector<std::size_t>{2}));
+  EXPECT_EQ(run("strain=0.13", from_macro), (std::vector<std::size_t>{3}));
+  // Without macro.csv, H0 is the first frame's gap and every frame is a candidate.
+  EXPECT_EQ(run("strain=0.03", AxialStrain()), (std::vector<std::size_t>{0}));
+  EXPECT_EQ(run("step=100", from_macro), (std::vector<std::size_t>{1}));  // other items: all
+}
+
 TEST_F(AnalysisFrames, TornTailIsAWarningAndErrorsNameFileAndFrame) {
   const std::string p = write_dump(3);
   fs::resize_file(p, fs::file_size(p) - 10);

@@ -352,9 +352,15 @@ std::size_t for_each_frame(const std::string& path, const FrameSelection& sel, A
     AxialStrain local = strain ? *strain : AxialStrain();
     dump::Frame f;
     try {
+      // A frame before shearing (macro.csv's first row) has a strain by the definition, (H0 -
+      // H) / H0, but strain=E does not mean it: it is no candidate there.
+      const long long shear_from = local.first_step();
       while (reader.next(f)) {
         steps.push_back(f.step);
-        strains.push_back(local.of(f));
+        const double e = local.of(f);
+        strains.push_back(static_cast<long long>(f.step) < shear_from
+                              ? std::numeric_limits<double>::quiet_NaN()
+                              : e);
       }
     } catch (const dump::TornFrameError& e) {
       warn_torn(e.what(), steps.size());

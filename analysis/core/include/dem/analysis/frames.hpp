@@ -115,7 +115,8 @@ class AxialStrain {
 
 /// Which frames to analyse, parsed from a comma-separated list (docs/analysis.md):
 /// all | first | last | K (index from 0; negative from the end) | A..B (inclusive) |
-/// every=N | step=S | strain=E (the frame nearest to axial strain E).
+/// every=N | step=S | strain=E (the frame nearest to axial strain E; of the frames from
+/// AxialStrain::first_step() on, when macro.csv gives one).
 class FrameSelection {
  public:
   FrameSelection() = default;  // all
