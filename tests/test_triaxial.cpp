@@ -329,23 +329,28 @@ TEST(Triaxial, ConsolidationRampsThePressureGeometrically) {
   }
   ASSERT_TRUE(tx.done());
   // The progress lines: the ramp has an ETA (its steps are known), the rest of consolidation
-  // none (it ends at rest), shearing one.
+  // none (it ends at rest), shearing one. A line on a stage's first step has none yet (no
+  // fraction done: under ASan a line fell on shearing's first step), so each stage may have
+  // one line without it; every other line of the ramp and of shearing has one.
   {
     std::ifstream log(dir / "log.txt");
-    int ramp = 0, rest = 0, shear = 0;
+    int ramp = 0, ramp_none = 0, rest = 0, rest_eta = 0, shear = 0, shear_none = 0;
     for (std::string line; std::getline(log, line);) {
       const auto has = [&](const char* t) { return line.find(t) != std::string::npos; };
       const auto eta_known = [&](const char* of) {
         const std::size_t at = line.find(of);
         return at != std::string::npos && std::isdigit(line[at + std::strlen(of)]);
       };
-      if (has("consolidation, pressure ramp")) ramp += eta_known("ramp ETA ") ? 1 : -1000;
-      if (has("consolidation, stresses")) rest += has("stage ETA --:--") ? 1 : -1000;
-      if (has("  shear, axial strain")) shear += eta_known("stage ETA ") ? 1 : -1000;
+      if (has("consolidation, pressure ramp")) ++(eta_known("ramp ETA ") ? ramp : ramp_none);
+      if (has("consolidation, stresses")) ++(has("stage ETA --:--") ? rest : rest_eta);
+      if (has("  shear, axial strain")) ++(eta_known("stage ETA ") ? shear : shear_none);
     }
     EXPECT_GT(ramp, 0);
+    EXPECT_LE(ramp_none, 1);
     EXPECT_GT(rest, 0);
+    EXPECT_EQ(rest_eta, 0);
     EXPECT_GT(shear, 0);
+    EXPECT_LE(shear_none, 1);
   }
   EXPECT_DOUBLE_EQ(tx.confining_pressure(), 8.0e4);
   EXPECT_DOUBLE_EQ(sc->membrane->params().pressure, 8.0e4);
