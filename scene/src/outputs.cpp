@@ -70,7 +70,11 @@ void fill_frame(const Simulation& sim, dump::Frame& f) {
   }
 }
 
-double mean_stress(const Simulation& sim) {
+double mean_stress(const Scene& scene) {
+  const Simulation& sim = scene.sim;
+  // A triaxial scene's platens enclose no volume by themselves: its specimen is the volume
+  // inside the membrane's envelope (SpecimenState).
+  if (scene.triaxial) return scene.triaxial->measure(sim).mean_stress;
   const double v = sim.wall_enclosed_volume();
   if (!(v > 0.0)) return 0.0;
   return sim.contact_virial().trace() / (3.0 * v);

@@ -342,8 +342,8 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
         }
         const bool new_stage = tx->stage() != stage;
         stage = tx->stage();
-        progress.update_stage(steps_done + 1, sim.particles().size(), tx->progress(), tx->status(),
-                              new_stage, tx->ramping() ? "ramp" : "stage");
+        progress.update_stage(steps_done + 1, sim.particles().size(), tx->progress(sim),
+                              tx->status(), new_stage, tx->ramping(sim) ? "ramp" : "stage");
       } else {
         progress.update(steps_done + 1, sim.particles().size());
       }
@@ -371,11 +371,7 @@ RunResult run_scene(Scene& scene, const RunOptions& opt) {
   r.particle_steps_per_second =
       wall > 0 ? double(steps_done - first_step) * double(sim.particles().size()) / wall : 0.0;
   r.contacts_per_particle = contacts_per_particle(sim);
-  // The walls' box when they enclose one, else the specimen inside the membrane (a triaxial
-  // scene's platens enclose no volume by themselves).
-  r.mean_stress_pa = mean_stress(sim);
-  if (!(sim.wall_enclosed_volume() > 0.0) && scene.triaxial)
-    r.mean_stress_pa = scene.triaxial->measure(sim).mean_stress;
+  r.mean_stress_pa = mean_stress(scene);
   if (log) {
     std::fprintf(log,
                  "done: %llu steps in %.3f s, %.4g particle-steps/s, %llu neighbour rebuilds\n",

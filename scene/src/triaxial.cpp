@@ -53,7 +53,6 @@ void Triaxial::after_step(Simulation& sim) {
       }
     }
     const std::uint64_t k = step - stage_start_;
-    ramp_k_ = k;
     const double pk = consolidation_pressure(k);  // for the next step
     if (p_.ramp_steps > 0 && k <= p_.ramp_steps) {
       mem_->set_pressure(pk);
@@ -166,10 +165,11 @@ void Triaxial::start_shear(Simulation& sim) {
   stage_start_ = sim.counters().step;
 }
 
-double Triaxial::progress() const {
+double Triaxial::progress(const Simulation& sim) const {
   switch (stage_) {
     case Stage::Consolidation:
-      return ramping() ? double(ramp_k_) / double(p_.ramp_steps) : 0.0;
+      return ramping(sim) ? double(sim.counters().step - stage_start_) / double(p_.ramp_steps)
+                          : 0.0;
     case Stage::Shear:
       return std::clamp(strain_ / p_.axial_strain, 0.0, 1.0);
     default:

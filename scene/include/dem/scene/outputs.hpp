@@ -15,9 +15,9 @@ namespace dem::scene {
 /// Fills a dump frame from the simulation's current state.
 void fill_frame(const Simulation& sim, dump::Frame& f);
 
-/// Mean stress p = tr(sum f (x) l)/(3V) over the walls' box, compression positive; 0 if the
-/// walls enclose no box.
-double mean_stress(const Simulation& sim);
+/// Mean stress p = tr(sum f (x) l)/(3V), compression positive: over the specimen inside the
+/// membrane's envelope in a triaxial scene, else over the walls' box (0 if they enclose none).
+double mean_stress(const Scene& scene);
 double contacts_per_particle(const Simulation& sim);
 
 /// Creates the output folder: refuses an existing non-empty one unless overwrite.

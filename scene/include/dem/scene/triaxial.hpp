@@ -79,9 +79,11 @@ class Triaxial : public StepHook {
   bool done() const { return stage_ == Stage::Done; }
   /// Fraction done: of the pressure ramp while it lasts (ramping()), then 0 for the rest of
   /// consolidation (it ends when the specimen is at rest: no ETA), of the strain in shear.
-  double progress() const;
+  double progress(const Simulation& sim) const;
   /// Consolidation's pressure ramp is in progress (progress() is then the ramp's).
-  bool ramping() const { return stage_ == Stage::Consolidation && ramp_k_ < p_.ramp_steps; }
+  bool ramping(const Simulation& sim) const {
+    return stage_ == Stage::Consolidation && sim.counters().step - stage_start_ < p_.ramp_steps;
+  }
   std::string status() const;
   /// A macro.csv row is due at this step (shearing only).
   bool row_due(const Simulation& sim) const;
@@ -126,7 +128,6 @@ class Triaxial : public StepHook {
   Stage stage_ = Stage::Consolidation;
   std::uint64_t stage_start_ = 0, consolidation_steps_ = 0;
   int steady_ = 0;
-  std::uint64_t ramp_k_ = 0;  // consolidation steps done, for progress() (not state: per step)
   double worst_error_ = 1.0;  // at the last consolidation check, relative to sigma3
   SpecimenState s0_;          // at the start of shearing
   std::size_t n0_ = 0;
