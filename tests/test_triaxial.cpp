@@ -226,7 +226,7 @@ TEST(Triaxial, SmallQuadrantEndToEnd) {
   const double h = last[col("height_m")];
   const double a_ratio = last[col("area_m2")] / last[col("envelope_area_m2")];
   const double p_end = a_ratio *
-                       (last[col("sigma1_area_corrected_Pa")] * (1.0 - 2.0 * 0.0025 / h) +
+                       (last[col("sigma1_area_corrected_Pa")] * (1.0 - 2.0 * g.sizes[0] / h) +
                         2.0 * last[col("sigma3_Pa")]) /
                        3.0;
   EXPECT_NEAR(summary_number(dir, "mean_stress_pa"), p_end, 0.1 * p_end);
