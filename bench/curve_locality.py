@@ -2,10 +2,12 @@
 """Locality of the neighbour pairs along a space-filling curve (the performance issue, target 3).
 
 Orders a packing's spheres along the Z-order curve the engine uses (Morton over the cells of
-size 2 r_max + skin, engine/src/neighbour.cpp) and along a Hilbert curve over the same cells
-(Skilling 2004), and prints, for the pairs within r_i + r_j + skin, the share whose two
-spheres are at least 100, 1,000, 10,000 and 100,000 places apart. Far pairs read kinematics
-and forces that are no longer in the caches.
+size 2 r_max + skin, engine/src/neighbour.cpp), along a Hilbert curve over the same cells
+(Skilling 2004), and in columns: the cells' shortest axis fastest, the columns along a 2D
+Morton or Hilbert curve over the two longer axes. Prints, for the pairs within
+r_i + r_j + skin, the share whose two spheres are at least 64, 256, 1,024, 2,048 (the pair
+loop's far-j prefetch threshold, kernels.cpp), 8,192 and 65,536 places apart. Far pairs
+read kinematics and forces that are no longer in the caches.
     /usr/bin/python3 bench/curve_locality.py PACKING.xyzr [SKIN]      (x y z r per line)
 Needs Debian's python3-numpy and python3-scipy.
 """
@@ -25,6 +27,27 @@ def spread(v):  # the low 10 bits of v, two zero bits between each (as spread10)
     v = (v | (v << 8)) & 0x0300f00f
     v = (v | (v << 4)) & 0x030c30c3
     return (v | (v << 2)) & 0x09249249
+
+
+def spread2(v):  # the low 16 bits of v, one zero bit between each
+    v = v & 0xffff
+    v = (v | (v << 8)) & 0x00ff00ff
+    v = (v | (v << 4)) & 0x0f0f0f0f
+    v = (v | (v << 2)) & 0x33333333
+    return (v | (v << 1)) & 0x55555555
+
+
+def hilbert2(u, v, bits=16):
+    """Hilbert index of integer coordinates (u, v) on a 2^bits square (the classic xy2d)."""
+    u, v, d, s = u.copy(), v.copy(), np.zeros_like(u), 1 << (bits - 1)
+    while s > 0:
+        ru, rv = (u & s) > 0, (v & s) > 0
+        d += s * s * ((3 * ru.astype(np.int64)) ^ rv.astype(np.int64))
+        flip = ~rv & ru
+        u, v = np.where(flip, s - 1 - u, u), np.where(flip, s - 1 - v, v)
+        u, v = np.where(~rv, v, u), np.where(~rv, u, v)
+        s >>= 1
+    return d
 
 
 def hilbert(c, bits=10):
@@ -70,15 +93,21 @@ def main():
     dist = np.linalg.norm(x[pairs[:, 0]] - x[pairs[:, 1]], axis=1)
     pairs = pairs[dist < r[pairs[:, 0]] + r[pairs[:, 1]] + skin]
     morton = spread(c[:, 0]) | (spread(c[:, 1]) << 1) | (spread(c[:, 2]) << 2)
-    print(f"{len(x)} spheres, {len(pairs)} pairs")
-    print("| curve | >= 100 apart | >= 1,000 | >= 10,000 | >= 100,000 | median |")
-    print("|---|---|---|---|---|---|")
-    for name, key in (("Z-order (the engine's)", morton), ("Hilbert", hilbert(c))):
+    ext = c.max(0) + 1
+    a = np.argsort(ext, kind="stable")  # the shortest axis first
+    col_morton = (spread2(c[:, a[1]]) | (spread2(c[:, a[2]]) << 1)) * ext[a[0]] + c[:, a[0]]
+    col_hilbert = hilbert2(c[:, a[1]], c[:, a[2]]) * ext[a[0]] + c[:, a[0]]
+    gaps = (64, 256, 1024, 2048, 8192, 65536)
+    print(f"{len(x)} spheres, {len(pairs)} pairs, cells {ext[0]} x {ext[1]} x {ext[2]}")
+    print("| order | " + " | ".join(f">= {g:,} apart" for g in gaps) + " | median |")
+    print("|---" * (len(gaps) + 2) + "|")
+    for name, key in (("Z-order (the engine's)", morton), ("Hilbert", hilbert(c)),
+                      ("columns, 2D Z-order", col_morton), ("columns, 2D Hilbert", col_hilbert)):
         order = np.lexsort((np.arange(len(x)), key))  # ties in sphere order, as std::sort of pairs
         rank = np.empty(len(x), np.int64)
         rank[order] = np.arange(len(x))
         gap = np.abs(rank[pairs[:, 0]] - rank[pairs[:, 1]])
-        cells = " | ".join(f"{100 * np.mean(gap >= t):.2f}%" for t in (100, 1000, 10000, 100000))
+        cells = " | ".join(f"{100 * np.mean(gap >= t):.2f}%" for t in gaps)
         print(f"| {name} | {cells} | {int(np.median(gap))} |")
 
 
