@@ -9,6 +9,8 @@ add_test(NAME cli_end_to_end COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_cli.sh
          $<TARGET_FILE:dem> ${PROJECT_SOURCE_DIR})
 add_test(NAME cli_restart COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_restart.sh
          $<TARGET_FILE:dem> ${PROJECT_SOURCE_DIR})
+add_test(NAME bench_scripts COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_bench_scripts.sh
+         $<TARGET_FILE:dem> ${PROJECT_SOURCE_DIR})
 dem_add_test(test_wedge SOURCES test_wedge.cpp LIBS dem_boundaries)
 dem_add_test(test_membrane SOURCES test_membrane.cpp LIBS dem_membrane dem_boundaries)
 dem_add_test(test_stability SOURCES test_stability.cpp LIBS dem_engine)

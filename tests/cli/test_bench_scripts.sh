@@ -1,0 +1,68 @@
+#!/usr/bin/env bash
+# The benchmark scripts of bench/ against this build, a few steps each. docs/performance.md
+# quotes their tables. Their figures are measured by hand, never here; this test checks that
+# each script still runs and prints the rows and columns the docs read. Where a row carries a
+# physics figure, it checks that figure too:
+# - compare_peers.sh: ours at 1 and 2 threads in the table, with the same contacts per
+#   sphere and mean stress (determinism across thread counts);
+# - scaling_sizes.sh: a row per thread count, and the memory per particle under 1 KB
+#   (the performance issue, target 3);
+# - phase_times.sh and ab_paired.sh: the timing breakdown lines and the medians;
+# - thread_efficiency.sh: the efficiency summary.
+# The peer codes are left out (CONFIGS), so the test needs neither LAMMPS nor LIGGGHTS. It
+# does need ../shared/bench beside the checkout.
+source "$(dirname "$0")/harness.sh" "$@"
+build=$(cd "$(dirname "$dem")/.." && pwd)
+bench=$src/bench
+steps=20
+
+STEPS=$steps REPS=1 SIZES=4000 CONFIGS="ours_t1 ours_t2" LOGS=$tmp/peers \
+  "$bench/compare_peers.sh" "$build" > "$tmp/peers.txt" 2>&1
+row() {  # row CONFIG: the table row of CONFIG, its cells split by |
+  grep "^| $1 | 4000 | $steps | 1 |" "$tmp/peers.txt"
+}
+check "compare_peers: a row for ours at 1 thread" row ours_t1
+check "compare_peers: a row for ours at 2 threads" row ours_t2
+same_physics() {  # contacts per sphere and mean stress: the table's 7th and 8th columns
+  [ -n "$(row ours_t1 | cut -d'|' -f8,9)" ] &&
+    [ "$(row ours_t1 | cut -d'|' -f8,9)" = "$(row ours_t2 | cut -d'|' -f8,9)" ]
+}
+check "compare_peers: the same contacts and stress at 1 and 2 threads" same_physics
+
+STEPS=$steps THREADS="1 2" SIZES=4000 WORK=$tmp/sizes "$bench/scaling_sizes.sh" "$build" \
+  > "$tmp/sizes.txt" 2>&1
+check "scaling_sizes: a row at 1 thread" grep -q "^| 4000 | 1 | $steps |" "$tmp/sizes.txt"
+check "scaling_sizes: a row at 2 threads" grep -q "^| 4000 | 2 | $steps |" "$tmp/sizes.txt"
+memory_under_1kb() {  # column 9: bytes per particle in the engine's arrays
+  local b
+  for b in $(grep "^| 4000 |" "$tmp/sizes.txt" | cut -d'|' -f9); do
+    [ "$b" -gt 0 ] && [ "$b" -lt 1024 ] || { echo "  $b bytes a particle"; return 1; }
+  done
+  [ -n "${b:-}" ]
+}
+check "scaling_sizes: memory per particle under 1 KB" memory_under_1kb
+
+WORK=$tmp/sizes "$bench/phase_times.sh" "$dem" 4000 1 > "$tmp/phase.txt" 2>&1
+check "phase_times: the breakdown line" grep -Eq "^4000 dem total [0-9.]+ .*contact [0-9.]+" \
+  "$tmp/phase.txt"
+
+# ab_paired.sh names the builds by file name, so it needs two of them.
+cp "$dem" "$tmp/dem_a"
+cp "$dem" "$tmp/dem_b"
+STEPS=$steps ROUNDS=1 WORK=$tmp/sizes "$bench/ab_paired.sh" 4000 "$tmp/dem_a" "$tmp/dem_b" \
+  > "$tmp/ab.txt" 2>&1
+check "ab_paired: the medians of both builds" \
+  bash -c "grep -Eq '^median dem_a total [0-9.]+' '$tmp/ab.txt' && grep -Eq '^median dem_b total [0-9.]+' '$tmp/ab.txt'"
+
+PAIRS=1 STEPS=$steps WORK=$tmp/eff "$bench/thread_efficiency.sh" "$src/scenes/bench/peer-4k.toml" \
+  "$build" > "$tmp/eff.txt" 2>&1
+check "thread_efficiency: the summary" grep -Eq "^median of the pairs' efficiencies: [0-9]+%" \
+  "$tmp/eff.txt"
+
+if [ $fail -gt 0 ]; then
+  for f in peers sizes phase ab eff; do
+    echo "--- $f.txt"
+    cat "$tmp/$f.txt"
+  done
+fi
+finish
