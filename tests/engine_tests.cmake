@@ -11,6 +11,8 @@ add_test(NAME cli_restart COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_restart.s
          $<TARGET_FILE:dem> ${PROJECT_SOURCE_DIR})
 add_test(NAME bench_scripts COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_bench_scripts.sh
          $<TARGET_FILE:dem> ${PROJECT_SOURCE_DIR})
+add_test(NAME validation_report COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/test_validation_report.sh
+         $<TARGET_FILE:dem> ${PROJECT_SOURCE_DIR})
 dem_add_test(test_wedge SOURCES test_wedge.cpp LIBS dem_boundaries)
 dem_add_test(test_membrane SOURCES test_membrane.cpp LIBS dem_membrane dem_boundaries)
 dem_add_test(test_stability SOURCES test_stability.cpp LIBS dem_engine)

@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# The triaxial validation report (tools/validation/triaxial_report.py, the last step of the
+# `validation` target) on one small triaxial run, filed under the default scene's name. The
+# report reads summary.json, macro.csv and dump.bin of the 45-minute runs; this test checks, in
+# seconds, that it still reads what the run writes:
+# - only the part between the markers of the doc is rewritten;
+# - the run's peak angles appear in the table as summary.json has them, and a scene not run
+#   is marked so;
+# - the Fig. 4 plot is written.
+source "$(dirname "$0")/harness.sh" "$@"
+runs=$tmp/runs
+"$dem" run "$src/tests/data/scenes/restart_triaxial.toml" --out "$runs/mono-periodic" --quiet \
+  --threads 1
+printf 'before\n<!-- triaxial:begin -->\nold table\n<!-- triaxial:end -->\nafter\n' > "$tmp/doc.md"
+/usr/bin/python3 "$src/tools/validation/triaxial_report.py" "$runs" --doc "$tmp/doc.md" \
+  --figures "$tmp/figures" > "$tmp/report.txt" 2>&1
+check "report: exit status 0" test $? -eq 0
+
+check "doc: text before the markers kept" grep -qx before "$tmp/doc.md"
+check "doc: text after the markers kept" grep -qx after "$tmp/doc.md"
+check "doc: the old table replaced" bash -c "! grep -q 'old table' '$tmp/doc.md'"
+peak() {  # peak KEY: summary.json's value of KEY to two decimals
+  /usr/bin/python3 -c "import json,sys; print(f\"{json.load(open(sys.argv[1]))[sys.argv[2]]:.2f}\")" \
+    "$runs/mono-periodic/summary.json" "$1"
+}
+row_has() {  # row_has QUANTITY KEY: the table row of mono-periodic for QUANTITY shows KEY's value
+  grep "^| mono-periodic | $1 " "$tmp/doc.md" | grep -q "| $(peak "$2")° |"
+}
+check "table: the uncorrected peak as in summary.json" row_has "no area correction" phi_peak_deg
+check "table: the corrected peak as in summary.json" row_has "area corrected" \
+  phi_peak_area_corrected_deg
+check "table: a scene not run is marked" grep -q "^| poly-periodic | no area correction | .* | not run |" \
+  "$tmp/doc.md"
+check "figure: Fig. 4 of the run" test -s "$tmp/figures/triaxial_fig4a_mono.png"
+
+[ $fail -gt 0 ] && cat "$tmp/report.txt"
+finish
