@@ -8,7 +8,8 @@
 # - scaling_sizes.sh: a row per thread count, and the memory per particle under 1 KB
 #   (the performance issue, target 3);
 # - phase_times.sh and ab_paired.sh: the timing breakdown lines and the medians;
-# - thread_efficiency.sh: the efficiency summary.
+# - thread_efficiency.sh: the efficiency summary;
+# - scorecard.sh: all of them in one go, and its table of the five targets.
 # The peer codes are left out (CONFIGS), so the test needs neither LAMMPS nor LIGGGHTS. It
 # does need ../shared/bench beside the checkout.
 source "$(dirname "$0")/harness.sh" "$@"
@@ -21,8 +22,9 @@ STEPS=$steps REPS=1 SIZES=4000 CONFIGS="ours_t1 ours_t2" LOGS=$tmp/peers \
 row() {  # row CONFIG: the table row of CONFIG, its cells split by |
   grep "^| $1 | 4000 | $steps | 1 |" "$tmp/peers.txt"
 }
-check "compare_peers: a row for ours at 1 thread" row ours_t1
-check "compare_peers: a row for ours at 2 threads" row ours_t2
+has_row() { row "$1" > /dev/null; }
+check "compare_peers: a row for ours at 1 thread" has_row ours_t1
+check "compare_peers: a row for ours at 2 threads" has_row ours_t2
 same_physics() {  # contacts per sphere and mean stress: the table's 7th and 8th columns
   [ -n "$(row ours_t1 | cut -d'|' -f8,9)" ] &&
     [ "$(row ours_t1 | cut -d'|' -f8,9)" = "$(row ours_t2 | cut -d'|' -f8,9)" ]
@@ -59,8 +61,23 @@ PAIRS=1 STEPS=$steps WORK=$tmp/eff "$bench/thread_efficiency.sh" "$src/scenes/be
 check "thread_efficiency: the summary" grep -Eq "^median of the pairs' efficiencies: [0-9]+%" \
   "$tmp/eff.txt"
 
+# The scorecard: every script above in one go, on a small triaxial run, then the table.
+STEPS=$steps REPS=1 CONFIGS="ours_t1 ours_t2" PAIRS=1 SMALL_SIZES=4000 LARGE_SIZES= \
+  TRIAXIAL=$src/tests/data/scenes/restart_triaxial.toml WORK=$tmp/score \
+  "$bench/scorecard.sh" "$build" > "$tmp/score.txt" 2>&1
+check "scorecard: a row for each of the five targets" \
+  test "$(grep -c '^| [1-5]\. ' "$tmp/score.txt")" -eq 5
+check "scorecard: target 4 from the triaxial run" grep -Eq \
+  '^\| 4\. .* \| [0-9.]+ s at 2 threads; membrane \+ wedge [0-9.]+%; macro.csv md5 [0-9a-f]{8} \| (yes|no) \|$' \
+  "$tmp/score.txt"
+check "scorecard: target 3 from the size table, memory under 1 KB" grep -Eq \
+  '^\| 3\. .*largest ratio to 4k 1\.00; memory [0-9]+–[0-9]+ bytes a particle \| flatness yes, memory yes \|$' \
+  "$tmp/score.txt"
+check "scorecard: target 2 from the efficiency run" grep -Eq '^\| 2\. .* \| [0-9]+% \(median' \
+  "$tmp/score.txt"
+
 if [ $fail -gt 0 ]; then
-  for f in peers sizes phase ab eff; do
+  for f in peers sizes phase ab eff score; do
     echo "--- $f.txt"
     cat "$tmp/$f.txt"
   done
