@@ -37,15 +37,14 @@ def target1(p):
             ours = p.get((f"ours_t{par}", n))
             if not ours:
                 continue
-            for peer, need in (("liggghts", 2.0), ("lammps-granhh", 1.5)):
+            # The issue asks 1.5x the legacy style at 4,000 spheres only.
+            for peer, need in (("liggghts", 2.0), ("lammps-granhh", 1.5 if n == 4000 else 0.0)):
                 other = p.get((f"{peer}_np{par}", n))
                 if not other:
                     continue
                 seen = True
                 ratio = ours[0] / other[0]
-                # The issue asks 1.5x the legacy style at 4,000 spheres.
-                counted = peer == "liggghts" or n == 4000
-                ok &= ratio >= need or not counted
+                ok &= ratio >= need
                 dz = abs(ours[1] / other[1] - 1)
                 dp = abs(ours[2] / other[2] - 1)
                 ok &= dz <= 0.02 and dp <= 0.02

@@ -9,18 +9,24 @@
 #   (the performance issue, target 3);
 # - phase_times.sh and ab_paired.sh: the timing breakdown lines and the medians;
 # - thread_efficiency.sh: the efficiency summary;
-# - scorecard.sh: all of them in one go, and its table of the five targets.
+# - scorecard.sh: its table of the five targets.
+# scorecard.sh runs compare_peers, scaling_sizes and thread_efficiency itself, so their outputs
+# are read from its WORK rather than made a second time.
 # The peer codes are left out (CONFIGS), so the test needs neither LAMMPS nor LIGGGHTS. It
 # does need ../shared/bench beside the checkout.
 source "$(dirname "$0")/harness.sh" "$@"
 build=$(cd "$(dirname "$dem")/.." && pwd)
 bench=$src/bench
 steps=20
+work=$tmp/score
 
-STEPS=$steps REPS=1 SIZES=4000 CONFIGS="ours_t1 ours_t2" LOGS=$tmp/peers \
-  "$bench/compare_peers.sh" "$build" > "$tmp/peers.txt" 2>&1
+# The scorecard on a small triaxial run; it keeps each script's output in $work.
+STEPS=$steps REPS=1 CONFIGS="ours_t1 ours_t2" PAIRS=1 SMALL_SIZES=4000 LARGE_SIZES= \
+  TRIAXIAL=$src/tests/data/scenes/restart_triaxial.toml WORK=$work \
+  "$bench/scorecard.sh" "$build" > "$tmp/score.txt" 2>&1
+
 row() {  # row CONFIG: the table row of CONFIG, its cells split by |
-  grep "^| $1 | 4000 | $steps | 1 |" "$tmp/peers.txt"
+  grep "^| $1 | 4000 | $steps | 1 |" "$work/peers.txt"
 }
 has_row() { row "$1" > /dev/null; }
 check "compare_peers: a row for ours at 1 thread" has_row ours_t1
@@ -31,40 +37,20 @@ same_physics() {  # contacts per sphere and mean stress: the table's 7th and 8th
 }
 check "compare_peers: the same contacts and stress at 1 and 2 threads" same_physics
 
-STEPS=$steps THREADS="1 2" SIZES=4000 WORK=$tmp/sizes "$bench/scaling_sizes.sh" "$build" \
-  > "$tmp/sizes.txt" 2>&1
-check "scaling_sizes: a row at 1 thread" grep -q "^| 4000 | 1 | $steps |" "$tmp/sizes.txt"
-check "scaling_sizes: a row at 2 threads" grep -q "^| 4000 | 2 | $steps |" "$tmp/sizes.txt"
+check "scaling_sizes: a row at 1 thread" grep -q "^| 4000 | 1 | $steps |" "$work/sizes.txt"
+check "scaling_sizes: a row at 2 threads" grep -q "^| 4000 | 2 | $steps |" "$work/sizes.txt"
 memory_under_1kb() {  # column 9: bytes per particle in the engine's arrays
   local b
-  for b in $(grep "^| 4000 |" "$tmp/sizes.txt" | cut -d'|' -f9); do
+  for b in $(grep "^| 4000 |" "$work/sizes.txt" | cut -d'|' -f9); do
     [ "$b" -gt 0 ] && [ "$b" -lt 1024 ] || { echo "  $b bytes a particle"; return 1; }
   done
   [ -n "${b:-}" ]
 }
 check "scaling_sizes: memory per particle under 1 KB" memory_under_1kb
 
-WORK=$tmp/sizes "$bench/phase_times.sh" "$dem" 4000 1 > "$tmp/phase.txt" 2>&1
-check "phase_times: the breakdown line" grep -Eq "^4000 dem total [0-9.]+ .*contact [0-9.]+" \
-  "$tmp/phase.txt"
-
-# ab_paired.sh names the builds by file name, so it needs two of them.
-cp "$dem" "$tmp/dem_a"
-cp "$dem" "$tmp/dem_b"
-STEPS=$steps ROUNDS=1 WORK=$tmp/sizes "$bench/ab_paired.sh" 4000 "$tmp/dem_a" "$tmp/dem_b" \
-  > "$tmp/ab.txt" 2>&1
-check "ab_paired: the medians of both builds" \
-  bash -c "grep -Eq '^median dem_a total [0-9.]+' '$tmp/ab.txt' && grep -Eq '^median dem_b total [0-9.]+' '$tmp/ab.txt'"
-
-PAIRS=1 STEPS=$steps WORK=$tmp/eff "$bench/thread_efficiency.sh" "$src/scenes/bench/peer-4k.toml" \
-  "$build" > "$tmp/eff.txt" 2>&1
 check "thread_efficiency: the summary" grep -Eq "^median of the pairs' efficiencies: [0-9]+%" \
-  "$tmp/eff.txt"
+  "$work/efficiency.txt"
 
-# The scorecard: every script above in one go, on a small triaxial run, then the table.
-STEPS=$steps REPS=1 CONFIGS="ours_t1 ours_t2" PAIRS=1 SMALL_SIZES=4000 LARGE_SIZES= \
-  TRIAXIAL=$src/tests/data/scenes/restart_triaxial.toml WORK=$tmp/score \
-  "$bench/scorecard.sh" "$build" > "$tmp/score.txt" 2>&1
 check "scorecard: a row for each of the five targets" \
   test "$(grep -c '^| [1-5]\. ' "$tmp/score.txt")" -eq 5
 check "scorecard: target 4 from the triaxial run" grep -Eq \
@@ -76,10 +62,23 @@ check "scorecard: target 3 from the size table, memory under 1 KB" grep -Eq \
 check "scorecard: target 2 from the efficiency run" grep -Eq '^\| 2\. .* \| [0-9]+% \(median' \
   "$tmp/score.txt"
 
+# phase_times.sh and ab_paired.sh on the size scene scaling_sizes.sh wrote for the scorecard.
+WORK=$work/sizes "$bench/phase_times.sh" "$dem" 4000 1 > "$tmp/phase.txt" 2>&1
+check "phase_times: the breakdown line" grep -Eq "^4000 dem total [0-9.]+ .*contact [0-9.]+" \
+  "$tmp/phase.txt"
+
+# ab_paired.sh names the builds by file name, so it needs two of them.
+cp "$dem" "$tmp/dem_a"
+cp "$dem" "$tmp/dem_b"
+STEPS=$steps ROUNDS=1 WORK=$work/sizes "$bench/ab_paired.sh" 4000 "$tmp/dem_a" "$tmp/dem_b" \
+  > "$tmp/ab.txt" 2>&1
+check "ab_paired: the medians of both builds" \
+  bash -c "grep -Eq '^median dem_a total [0-9.]+' '$tmp/ab.txt' && grep -Eq '^median dem_b total [0-9.]+' '$tmp/ab.txt'"
+
 if [ $fail -gt 0 ]; then
-  for f in peers sizes phase ab eff score; do
-    echo "--- $f.txt"
-    cat "$tmp/$f.txt"
+  for f in score.txt score/peers.txt score/sizes.txt score/efficiency.txt phase.txt ab.txt; do
+    echo "--- $f"
+    cat "$tmp/$f"
   done
 fi
 finish
