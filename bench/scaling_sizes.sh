@@ -109,6 +109,10 @@ ps = s["particle_steps_per_second"]; ref = float(sys.argv[4]) if sys.argv[4] els
 print(f"| {n} | {t} | {s['steps']} | {s['wall_seconds']:.2f} | {ps:.3e} | {1e9/ps:.1f} | "
       f"{ref/ps:.2f} | {s['memory_bytes_per_particle']:.0f} | {s['peak_rss_bytes']/1e6:.0f} |")
 PY
-    [ -z "${base[$t]:-}" ] && base[$t]=$(/usr/bin/python3 -c "import json;print(json.load(open('$out/summary.json'))['particle_steps_per_second'])")
+    # An if, not "[ -z ... ] && ...": as the loop's last command, a false test would be the
+    # script's exit status (and stop bench/scorecard.sh, which runs under set -e).
+    if [ -z "${base[$t]:-}" ]; then
+      base[$t]=$(/usr/bin/python3 -c "import json;print(json.load(open('$out/summary.json'))['particle_steps_per_second'])")
+    fi
   done
 done

@@ -20,8 +20,9 @@ bench=$src/bench
 steps=20
 work=$tmp/score
 
-# The scorecard on a small triaxial run; it keeps each script's output in $work.
-STEPS=$steps REPS=1 CONFIGS="ours_t1 ours_t2" PAIRS=1 SMALL_SIZES=4000 LARGE_SIZES= \
+# The scorecard on a small triaxial run; it keeps each script's output in $work. Two sizes,
+# so that scaling_sizes.sh ends on a size after the first, as in a real sitting.
+STEPS=$steps REPS=1 CONFIGS="ours_t1 ours_t2" PAIRS=1 SMALL_SIZES="4000 16000" LARGE_SIZES= \
   TRIAXIAL=$src/tests/data/scenes/restart_triaxial.toml WORK=$work \
   "$bench/scorecard.sh" "$build" > "$tmp/score.txt" 2>&1
 
@@ -39,9 +40,11 @@ check "compare_peers: the same contacts and stress at 1 and 2 threads" same_phys
 
 check "scaling_sizes: a row at 1 thread" grep -q "^| 4000 | 1 | $steps |" "$work/sizes.txt"
 check "scaling_sizes: a row at 2 threads" grep -q "^| 4000 | 2 | $steps |" "$work/sizes.txt"
+check "scaling_sizes: the second size at 2 threads" grep -q "^| 16000 | 2 | $steps |" \
+  "$work/sizes.txt"
 memory_under_1kb() {  # column 9: bytes per particle in the engine's arrays
   local b
-  for b in $(grep "^| 4000 |" "$work/sizes.txt" | cut -d'|' -f9); do
+  for b in $(grep -E "^\| [0-9]+ \|" "$work/sizes.txt" | cut -d'|' -f9); do
     [ "$b" -gt 0 ] && [ "$b" -lt 1024 ] || { echo "  $b bytes a particle"; return 1; }
   done
   [ -n "${b:-}" ]
@@ -57,7 +60,7 @@ check "scorecard: target 4 from the triaxial run" grep -Eq \
   '^\| 4\. .* \| [0-9.]+ s at 2 threads; membrane \+ wedge [0-9.]+%; macro.csv md5 [0-9a-f]{8} \| (yes|no) \|$' \
   "$tmp/score.txt"
 check "scorecard: target 3 from the size table, memory under 1 KB" grep -Eq \
-  '^\| 3\. .*largest ratio to 4k 1\.00; memory [0-9]+–[0-9]+ bytes a particle \| flatness yes, memory yes \|$' \
+  '^\| 3\. .*4000, 16000 spheres, largest ratio to 4k [0-9.]+; memory [0-9]+–[0-9]+ bytes a particle \| flatness (yes|no), memory yes \|$' \
   "$tmp/score.txt"
 check "scorecard: target 2 from the efficiency run" grep -Eq '^\| 2\. .* \| [0-9]+% \(median' \
   "$tmp/score.txt"
