@@ -9,3 +9,9 @@ add_executable(time_vs_error time_vs_error.cpp)
 target_link_libraries(time_vs_error PRIVATE dem_scene dem_options)
 target_compile_definitions(time_vs_error PRIVATE DEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(time_vs_error PRIVATE ${PROJECT_SOURCE_DIR}/tests)  # materials.hpp
+
+# The host's two vCPUs: a cache line's round trip, OpenMP fork and barrier, shared FP
+# throughput (bench/scorecard.sh prints it with target 2).
+find_package(Threads REQUIRED)
+add_executable(host_check host_check.cpp)
+target_link_libraries(host_check PRIVATE OpenMP::OpenMP_CXX Threads::Threads dem_options)

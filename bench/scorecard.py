@@ -53,13 +53,25 @@ def target1(p):
     return "; ".join(lines) or "no peer ran", ("yes" if ok else "no") if seen else "–"
 
 
+def round_trip(work):
+    """host_check's cache-line round trip between the two vCPUs [ns], or None."""
+    path = os.path.join(work, "host.txt")
+    if not os.path.exists(path):
+        return None
+    m = re.search(r"^\| cache line round trip between cpu 0 and cpu 1 \| (\d+) ns \|$",
+                  open(path).read(), re.M)
+    return int(m.group(1)) if m else None
+
+
 def target2(work):
     text = open(os.path.join(work, "efficiency.txt")).read()
     m = re.search(r"median of the pairs' efficiencies: (\d+)% \(range (\d+)-(\d+)%\)", text)
     if not m:
         return "no efficiency line in efficiency.txt", "–"
     e = int(m.group(1))
-    return (f"{e}% (median of the pairs, range {m.group(2)}–{m.group(3)}%)",
+    rt = round_trip(work)
+    host = f"; a cache line's round trip between the vCPUs {rt} ns" if rt is not None else ""
+    return (f"{e}% (median of the pairs, range {m.group(2)}–{m.group(3)}%){host}",
             "yes" if e >= 90 else "no")
 
 

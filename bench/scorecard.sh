@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The performance issue's five targets in one sitting (docs/performance.md, "Where the five
 # targets stand"). Runs, in this order:
+#   bench/host_check: how fast a cache line goes between the two vCPUs (read with target 2)
 #   the default triaxial scene at 2 threads        (target 4)
 #   bench/compare_peers.sh                          (target 1: ours, LIGGGHTS, LAMMPS)
 #   bench/scaling_sizes.sh at 4k and 16k, then 64k and 256k   (target 3)
@@ -10,8 +11,8 @@
 # should run meanwhile.
 #   bench/scorecard.sh [BUILD_DIR]
 # Every run's output is kept in WORK (default /tmp/scorecard). For a smoke run: STEPS=N (all
-# step counts), TRIAXIAL=SCENE, SMALL_SIZES / LARGE_SIZES (empty to skip), CONFIGS and
-# PAIRS, which go to the scripts above.
+# step counts), HOST_ROUND_TRIPS=N (host_check's count), TRIAXIAL=SCENE, SMALL_SIZES /
+# LARGE_SIZES (empty to skip), CONFIGS and PAIRS, which go to the scripts above.
 set -eu
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 BUILD=$(cd "${1:-$ROOT/build}" && pwd)
@@ -21,6 +22,12 @@ SMALL_SIZES=${SMALL_SIZES-"4000 16000"}
 LARGE_SIZES=${LARGE_SIZES-"64000 256000"}
 stamp() { echo "$(date +%T) $*" >&2; }
 
+if [ -x "$BUILD/bin/host_check" ]; then  # built with the bench programs (DEM_BUILD_BENCH)
+  stamp "bench/host_check"
+  "$BUILD/bin/host_check" ${HOST_ROUND_TRIPS:-} > "$WORK/host.txt"
+else
+  echo "host_check: not built in $BUILD" > "$WORK/host.txt"
+fi
 stamp "the default triaxial scene ($TRIAXIAL)"
 "$BUILD/bin/dem" run "$TRIAXIAL" --out "$WORK/triaxial" --overwrite --threads 2 --quiet
 stamp "bench/compare_peers.sh"

@@ -9,6 +9,7 @@
 #   (the performance issue, target 3);
 # - phase_times.sh and ab_paired.sh: the timing breakdown lines and the medians;
 # - thread_efficiency.sh: the efficiency summary;
+# - host_check: its table (the round trip between the vCPUs, OpenMP's fork and barrier);
 # - scorecard.sh: its table of the five targets.
 # scorecard.sh runs compare_peers, scaling_sizes and thread_efficiency itself, so their outputs
 # are read from its WORK rather than made a second time.
@@ -23,6 +24,7 @@ work=$tmp/score
 # The scorecard on a small triaxial run; it keeps each script's output in $work. Two sizes,
 # so that scaling_sizes.sh ends on a size after the first, as in a real sitting.
 STEPS=$steps REPS=1 CONFIGS="ours_t1 ours_t2" PAIRS=1 SMALL_SIZES="4000 16000" LARGE_SIZES= \
+  HOST_ROUND_TRIPS=200 \
   TRIAXIAL=$src/tests/data/scenes/restart_triaxial.toml WORK=$work \
   "$bench/scorecard.sh" "$build" > "$tmp/score.txt" 2>&1
 
@@ -64,6 +66,16 @@ check "scorecard: target 3 from the size table, memory under 1 KB" grep -Eq \
   "$tmp/score.txt"
 check "scorecard: target 2 from the efficiency run" grep -Eq '^\| 2\. .* \| [0-9]+% \(median' \
   "$tmp/score.txt"
+# host_check is one of the bench programs, which the sanitizer build leaves out.
+if [ -x "$build/bin/host_check" ]; then
+  check "host_check: the round trip between the vCPUs" grep -Eq \
+    '^\| cache line round trip between cpu 0 and cpu 1 \| [0-9]+ ns \|$' "$work/host.txt"
+  check "host_check: the OpenMP figures" grep -Eq \
+    '^\| OpenMP barrier, 2 threads \| [0-9.]+ us \|$' "$work/host.txt"
+  check "scorecard: target 2 with the host's round trip" grep -Eq \
+    "^\| 2\. .*; a cache line's round trip between the vCPUs [0-9]+ ns \| (yes|no) \|$" \
+    "$tmp/score.txt"
+fi
 
 # phase_times.sh and ab_paired.sh on the size scene scaling_sizes.sh wrote for the scorecard.
 WORK=$work/sizes "$bench/phase_times.sh" "$dem" 4000 1 > "$tmp/phase.txt" 2>&1
@@ -79,7 +91,7 @@ check "ab_paired: the medians of both builds" \
   bash -c "grep -Eq '^median dem_a total [0-9.]+' '$tmp/ab.txt' && grep -Eq '^median dem_b total [0-9.]+' '$tmp/ab.txt'"
 
 if [ $fail -gt 0 ]; then
-  for f in score.txt score/peers.txt score/sizes.txt score/efficiency.txt phase.txt ab.txt; do
+  for f in score.txt score/host.txt score/peers.txt score/sizes.txt score/efficiency.txt phase.txt ab.txt; do
     echo "--- $f"
     cat "$tmp/$f"
   done
