@@ -6,7 +6,9 @@
 # - only the part between the markers of the doc is rewritten;
 # - the run's peak angles appear in the table as summary.json has them, and a scene not run
 #   is marked so;
-# - the Fig. 4 plot is written.
+# - the Fig. 4 plot is written;
+# - tools/validation/e0_sweep.py reads the run too (its table row and plot), and refuses a
+#   folder that holds no run.
 source "$(dirname "$0")/harness.sh" "$@"
 runs=$tmp/runs
 "$dem" run "$src/tests/data/scenes/restart_triaxial.toml" --out "$runs/mono-periodic" --quiet \
@@ -33,5 +35,23 @@ check "table: a scene not run is marked" grep -q "^| poly-periodic | no area cor
   "$tmp/doc.md"
 check "figure: Fig. 4 of the run" test -s "$tmp/figures/triaxial_fig4a_mono.png"
 
-[ $fail -gt 0 ] && cat "$tmp/report.txt"
+# tools/validation/e0_sweep.py (the peaks against e0, run_e0_sweep.sh's table) on the same run.
+/usr/bin/python3 "$src/tools/validation/e0_sweep.py" "$runs/mono-periodic" \
+  --figure "$tmp/figures/e0.png" > "$tmp/e0.txt" 2>&1
+e0_row() {  # the run's row shows summary.json's e0 and both peaks
+  local e0
+  e0=$(/usr/bin/python3 -c "import json,sys; print(f\"{json.load(open(sys.argv[1]))['initial_void_ratio']:.4f}\")" \
+    "$runs/mono-periodic/summary.json")
+  grep "^| mono-periodic | $e0" "$tmp/e0.txt" | grep -q "| $(peak phi_peak_deg)° at " &&
+    grep "^| mono-periodic | $e0" "$tmp/e0.txt" | grep -q "| $(peak phi_peak_area_corrected_deg)° at "
+}
+check "e0 sweep: the run's e0 and peaks in the table" e0_row
+check "e0 sweep: the plot" test -s "$tmp/figures/e0.png"
+mkdir -p "$tmp/not-a-run"
+/usr/bin/python3 "$src/tools/validation/e0_sweep.py" "$tmp/not-a-run" > "$tmp/e0-bad.txt" 2>&1
+check "e0 sweep: a folder without a run is refused" test $? -ne 0
+check "e0 sweep: the message names the missing file" grep -q "not-a-run/summary.json: missing" \
+  "$tmp/e0-bad.txt"
+
+[ $fail -gt 0 ] && cat "$tmp/report.txt" "$tmp/e0.txt"
 finish
