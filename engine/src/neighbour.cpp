@@ -484,18 +484,26 @@ void Simulation::build_thread_halo() {
     while (v.size() % 8 && std::int32_t(v.size()) > group_begin) v.push_back(v.back());
   };
 
-  // Kinematics in: a copy of each sphere that a pair of another thread reads.
-  std::vector<char> read_across(static_cast<std::size_t>(nt), 0);
-  for (std::size_t k = 0; k < np; ++k)
-    if (crossing(k)) read_across[pairs_.j[k]] = 1;
-  std::vector<std::int32_t> sources, slot(static_cast<std::size_t>(nt), -1);
+  // Kinematics in: a copy of each sphere that a pair of another thread reads, grouped by the
+  // thread that writes the sphere and, within a group, in the order the pair loops first read
+  // them (pairs in order: each thread's pairs are its spheres' rows), so that a pair loop
+  // streams another core's lines; the writing thread's refresh reads its own spheres out
+  // of order instead, from its own caches.
+  std::vector<std::vector<std::int32_t>> read_by(static_cast<std::size_t>(team));
+  std::vector<std::int32_t> slot(static_cast<std::size_t>(nt), -1);
+  for (std::size_t k = 0; k < np; ++k) {
+    const std::int32_t j = pairs_.j[k];
+    if (!crossing(k) || slot[j] != -1) continue;
+    slot[j] = 0;  // listed; its place is set below
+    read_by[std::size_t(writer[j])].push_back(j);
+  }
+  std::vector<std::int32_t> sources;
   for (int t = 0; t < team; ++t) {
     halo_begin_[t] = std::int32_t(sources.size());
-    for (std::ptrdiff_t q = 0; q < nt; ++q)
-      if (read_across[q] && writer[q] == t) {
-        slot[q] = std::int32_t(sources.size());
-        sources.push_back(std::int32_t(q));
-      }
+    for (const std::int32_t q : read_by[std::size_t(t)]) {
+      slot[q] = std::int32_t(sources.size());
+      sources.push_back(q);
+    }
     pad(sources, halo_begin_[t]);
   }
   halo_begin_[team] = std::int32_t(sources.size());
@@ -506,14 +514,35 @@ void Simulation::build_thread_halo() {
   }
   p.set_halo(sources);
 
-  // Forces out: a copy of each crossing pair's force and j-torque, grouped by the thread that
-  // computes the pair (pairs are sorted by i, so by that thread), for the j side's gather.
+  // Forces out: a copy of each crossing pair's force and j-torque for the j side's gather,
+  // grouped by the thread that computes the pair (the thread of i). Within a group the copies
+  // are in the order the gathering threads read them (gather_forces: each thread's ghosts,
+  // then its spheres, each sphere's reactions in j_index order), so that the gather streams
+  // another core's lines instead of jumping among them; the computing thread's copy then
+  // reads its own pairs out of order, from its own caches. (A crossing pair that no gather
+  // reads, left out of the j-side index, comes last.) Copies only: the same sums, bits.
+  std::vector<std::vector<std::int32_t>> group(static_cast<std::size_t>(team));
+  std::vector<char> placed(np, 0);
+  auto take = [&](std::ptrdiff_t q) {  // q's reactions that cross, in its gather's order
+    for (std::int32_t m = pairs_.j_begin[q]; m < pairs_.j_begin[q + 1]; ++m) {
+      const std::int32_t k = pairs_.j_index[m];
+      if (!crossing(std::size_t(k)) || placed[k]) continue;
+      placed[k] = 1;
+      group[std::size_t(writer[pairs_.i[k]])].push_back(k);
+    }
+  };
+  for (int u = 0; u < team; ++u) {
+    const auto [a, b] = partition_.of(nr, u, team);
+    for (std::ptrdiff_t q = nr + ghost_begin_[a]; q < nr + ghost_begin_[b]; ++q) take(q);
+    for (std::ptrdiff_t q = a; q < b; ++q) take(q);
+  }
+  for (std::size_t k = 0; k < np; ++k)
+    if (crossing(k) && !placed[k])
+      group[std::size_t(writer[pairs_.i[k]])].push_back(std::int32_t(k));
   std::vector<std::int32_t> exports;
   for (int t = 0; t < team; ++t) {
     export_begin_[t] = std::int32_t(exports.size());
-    const auto [a, b] = partition_.of(nr, t, team);
-    for (std::int32_t k = pairs_.i_begin[a]; k < pairs_.i_begin[b]; ++k)
-      if (crossing(std::size_t(k))) exports.push_back(k);
+    exports.insert(exports.end(), group[std::size_t(t)].begin(), group[std::size_t(t)].end());
     pad(exports, export_begin_[t]);
   }
   export_begin_[team] = std::int32_t(exports.size());
