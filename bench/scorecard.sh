@@ -7,7 +7,7 @@
 #   bench/scaling_sizes.sh at 4k and 16k, then 64k and 256k   (target 3)
 #   bench/thread_efficiency.sh on the 16k scene     (target 2)
 # and prints the scorecard: each target's figures and whether they meet it. Target 5 (accuracy)
-# is the test suite's: run ctest. About 35 minutes with the peers installed; nothing else
+# is the test suite's: run ctest. About 20 minutes with the peers installed; nothing else
 # should run meanwhile.
 #   bench/scorecard.sh [BUILD_DIR]
 # Every run's output is kept in WORK (default /tmp/scorecard). For a smoke run: STEPS=N (all

@@ -13,11 +13,15 @@ import json
 import os
 import sys
 
-# The paper's targets (issue 5; SPEC.md section 5): e0 0.615 +- 0.005; phi'peak 19.2 +- 1.0
-# degrees without area correction, 16.1-17.4 widened by 0.5 with it.
-E0, E0_TOL = 0.615, 0.005
-PEAK, PEAK_TOL = 19.2, 1.0
-CORRECTED = (16.1 - 0.5, 17.4 + 0.5)
+# The paper's targets (issue 5; SPEC.md section 5), per specimen: e0 and its tolerance; the
+# band of phi'peak without area correction (the paper's value(s) +- 1.0 degree) and with it
+# (the paper's two values widened by 0.5 degree).
+PAPER = {
+    "mono": {"e0": (0.615, 0.005), "peak": (19.2 - 1.0, 19.2 + 1.0),
+             "corrected": (16.1 - 0.5, 17.4 + 0.5), "label": "19.2°", "clabel": "16.1–17.4°"},
+    "poly": {"e0": (0.604, 0.005), "peak": (20.0 - 1.0, 20.1 + 1.0),
+             "corrected": (15.9 - 0.5, 16.2 + 0.5), "label": "20.0–20.1°", "clabel": "15.9–16.2°"},
+}
 
 
 def load(run):
@@ -56,14 +60,15 @@ def load(run):
     return r
 
 
-def table(runs):
+def table(runs, paper):
     lines = ["| run | e0 | N0 | phi'peak, no correction | area corrected | platen imbalance "
              "| e / N at 3.1% | e / N at 12.2% |",
              "|---|---|---|---|---|---|---|---|"]
     for r in sorted(runs, key=lambda r: -r["initial_void_ratio"]):
-        e0_ok = abs(r["initial_void_ratio"] - E0) <= E0_TOL
-        p_ok = abs(r["phi_peak_deg"] - PEAK) <= PEAK_TOL
-        c_ok = CORRECTED[0] <= r["phi_peak_area_corrected_deg"] <= CORRECTED[1]
+        e0, tol = paper["e0"]
+        e0_ok = abs(r["initial_void_ratio"] - e0) <= tol
+        p_ok = paper["peak"][0] <= r["phi_peak_deg"] <= paper["peak"][1]
+        c_ok = paper["corrected"][0] <= r["phi_peak_area_corrected_deg"] <= paper["corrected"][1]
         mark = lambda ok: "" if ok else " (out)"
         cells = [
             r["name"],
@@ -78,7 +83,7 @@ def table(runs):
     return "\n".join(lines)
 
 
-def plot(runs, path):
+def plot(runs, path, paper, title):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -86,19 +91,20 @@ def plot(runs, path):
     runs = sorted(runs, key=lambda r: r["initial_void_ratio"])
     e0 = [r["initial_void_ratio"] for r in runs]
     fig, ax = plt.subplots(figsize=(6.4, 5.2), dpi=150)
-    ax.axhspan(PEAK - PEAK_TOL, PEAK + PEAK_TOL, color="tab:blue", alpha=0.12,
-               label="paper, no correction: 19.2° ± 1.0°")
-    ax.axhspan(*CORRECTED, color="tab:orange", alpha=0.15,
-               label="paper, area corrected: 16.1–17.4° widened by 0.5°")
-    ax.axvspan(E0 - E0_TOL, E0 + E0_TOL, facecolor="none", edgecolor="0.8", hatch="//",
-               linewidth=0.0, zorder=0, label="paper e0: 0.615 ± 0.005")
+    e0c, tol = paper["e0"]
+    ax.axhspan(*paper["peak"], color="tab:blue", alpha=0.12,
+               label=f"paper, no correction: {paper['label']} ± 1.0°")
+    ax.axhspan(*paper["corrected"], color="tab:orange", alpha=0.15,
+               label=f"paper, area corrected: {paper['clabel']} widened by 0.5°")
+    ax.axvspan(e0c - tol, e0c + tol, facecolor="none", edgecolor="0.8", hatch="//",
+               linewidth=0.0, zorder=0, label=f"paper e0: {e0c} ± {tol}")
     ax.plot(e0, [r["phi_peak_deg"] for r in runs], "o-", color="tab:blue",
             label="ours, no area correction")
     ax.plot(e0, [r["phi_peak_area_corrected_deg"] for r in runs], "s--", color="tab:orange",
             label="ours, area corrected")
     ax.set_xlabel("initial void ratio e0 (start of shearing, 80 kPa)")
     ax.set_ylabel("peak angle of shearing resistance φ'peak (°)")
-    ax.set_title("Monodisperse periodic quadrant: peaks against e0", fontsize=10)
+    ax.set_title(title, fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.14), ncol=2)
     fig.tight_layout()
@@ -110,11 +116,14 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("runs", nargs="+", help="dem run output folders of triaxial scenes")
     ap.add_argument("--figure", help="write the plot of the peaks against e0 here (PNG)")
+    ap.add_argument("--paper", choices=sorted(PAPER), default="mono",
+                    help="the paper's specimen whose targets to mark (default mono)")
+    ap.add_argument("--title", default="Monodisperse periodic quadrant: peaks against e0")
     a = ap.parse_args()
     runs = [load(d) for d in a.runs]
-    print(table(runs))
+    print(table(runs, PAPER[a.paper]))
     if a.figure:
-        plot(runs, a.figure)
+        plot(runs, a.figure, PAPER[a.paper], a.title)
         print(f"\nfigure: {a.figure}")
 
 
