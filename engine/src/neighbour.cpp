@@ -490,13 +490,14 @@ void Simulation::build_thread_halo() {
   // streams another core's lines; the writing thread's refresh reads its own spheres out
   // of order instead, from its own caches.
   std::vector<std::vector<std::int32_t>> read_by(static_cast<std::size_t>(team));
-  std::vector<std::int32_t> slot(static_cast<std::size_t>(nt), -1);
+  std::vector<char> listed(static_cast<std::size_t>(nt), 0);
   for (std::size_t k = 0; k < np; ++k) {
     const std::int32_t j = pairs_.j[k];
-    if (!crossing(k) || slot[j] != -1) continue;
-    slot[j] = 0;  // listed; its place is set below
+    if (!crossing(k) || listed[j]) continue;
+    listed[j] = 1;
     read_by[std::size_t(writer[j])].push_back(j);
   }
+  std::vector<std::int32_t> slot(static_cast<std::size_t>(nt), -1);
   std::vector<std::int32_t> sources;
   for (int t = 0; t < team; ++t) {
     halo_begin_[t] = std::int32_t(sources.size());
