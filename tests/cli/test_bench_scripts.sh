@@ -77,6 +77,38 @@ if [ -x "$build/bin/host_check" ]; then
     "$tmp/score.txt"
 fi
 
+# size_box.py's files for the peers hold the spheres and the box of the scene it writes for
+# ours (else compare_peers.sh would time the peers on other work), and compare_peers.sh runs
+# ours on such a box.
+/usr/bin/python3 "$bench/size_box.py" 64000 "$tmp/box" "$steps" --peers > /dev/null
+same_box() {
+  /usr/bin/python3 - "$tmp/box" <<'PY'
+import sys, tomllib
+d = sys.argv[1]
+scene = tomllib.load(open(f"{d}/scene_64000.toml", "rb"))
+walls = {w["name"]: w["point"] for w in scene["wall"]}
+lx, ly, lz = walls["x_high"][0], walls["y_high"][1], walls["top"][2]
+rows = [l.split() for l in open(f"{d}/packing_64000.xyzr")]
+lines = open(f"{d}/packing_64000.data").read().split("\n")
+n = int(next(l for l in lines if l.endswith(" atoms")).split()[0])
+box = [tuple(map(float, l.split()[:2])) for l in lines if l.endswith(("xlo xhi", "ylo yhi", "zlo zhi"))]
+atoms = [l.split() for l in lines[lines.index("Atoms") + 2:] if l.strip()]
+ok = n == len(rows) == len(atoms) == 64000 and box == [(0.0, lx), (0.0, ly), (0.0, lz)]
+ok = ok and abs(lx - 2 * lz) < 1e-15 and abs(ly - lx) < 1e-15
+stl = [float(l.split()[3]) for l in open(f"{d}/packing_64000_top.stl") if "vertex" in l]
+ok = ok and len(stl) == 6 and all(abs(z - lz) < 1e-12 for z in stl)  # printed to 13 digits
+for a, r in zip(atoms, rows):
+    same = [abs(float(a[4 + c]) - float(r[c])) <= 1e-15 for c in range(3)]
+    ok = ok and all(same) and float(a[2]) == 2 * float(r[3])
+sys.exit(0 if ok else 1)
+PY
+}
+check "size_box: the peers' data file and top wall are the scene's spheres and box" same_box
+LOGS=$tmp/peers64k STEPS=$steps REPS=1 CONFIGS=ours_t1 SIZES=64000 "$bench/compare_peers.sh" \
+  "$build" > "$tmp/peers64k.txt" 2>&1
+check "compare_peers: ours on the 64k box" grep -q "^| ours_t1 | 64000 | $steps | 1 |" \
+  "$tmp/peers64k.txt"
+
 # phase_times.sh and ab_paired.sh on the size scene scaling_sizes.sh wrote for the scorecard.
 WORK=$work/sizes "$bench/phase_times.sh" "$dem" 4000 1 > "$tmp/phase.txt" 2>&1
 check "phase_times: the breakdown line" grep -Eq "^4000 dem total [0-9.]+ .*contact [0-9.]+" \
@@ -91,7 +123,8 @@ check "ab_paired: the medians of both builds" \
   bash -c "grep -Eq '^median dem_a total [0-9.]+' '$tmp/ab.txt' && grep -Eq '^median dem_b total [0-9.]+' '$tmp/ab.txt'"
 
 if [ $fail -gt 0 ]; then
-  for f in score.txt score/host.txt score/peers.txt score/sizes.txt score/efficiency.txt phase.txt ab.txt; do
+  for f in score.txt score/host.txt score/peers.txt score/sizes.txt score/efficiency.txt \
+    peers64k.txt phase.txt ab.txt; do
     echo "--- $f"
     cat "$tmp/$f"
   done

@@ -9,7 +9,10 @@ tools/validation/run_e0_sweep.sh makes the runs and calls this.
 """
 import argparse
 import os
+import re
 import sys
+
+import numpy as np
 
 # The report's pieces, so that a run reads, and a target is judged, as in its table:
 # load (summary.json and macro.csv), TARGETS (the paper's peaks and tolerances), band and
@@ -79,6 +82,20 @@ def table(runs, paper):
     return "\n".join(lines)
 
 
+KEYS = ("initial_void_ratio", "phi_peak_deg", "phi_peak_area_corrected_deg")
+
+
+def trend(runs, paper):
+    """The least-squares line of the corrected peak against e0 over every run, and the e0 at
+    which it enters the paper's corrected band (None with fewer than three distinct e0)."""
+    e0 = [r["initial_void_ratio"] for r in runs]
+    if len(set(e0)) < 3:
+        return None
+    slope, icpt = np.polyfit(e0, [r["phi_peak_area_corrected_deg"] for r in runs], 1)
+    lo = paper["corrected"][0]
+    return slope, (lo - icpt) / slope if slope != 0 else float("nan")
+
+
 def plot(runs, path, paper, title):
     plt = report.plt
     runs = sorted(runs, key=lambda r: r["initial_void_ratio"])
@@ -93,10 +110,20 @@ def plot(runs, path, paper, title):
                      f"{paper['corrected_tol']}°")
     ax.axvspan(e0c - tol, e0c + tol, facecolor="none", edgecolor="0.8", hatch="//",
                linewidth=0.0, zorder=0, label=f"paper e0: {e0c} ± {tol}")
-    ax.plot(e0, [r["phi_peak_deg"] for r in runs], "o-", color="tab:blue",
-            label="ours, no area correction")
-    ax.plot(e0, [r["phi_peak_area_corrected_deg"] for r in runs], "s--", color="tab:orange",
-            label="ours, area corrected")
+    # Each run a point; the line joins the means of each generation target's runs (a run
+    # NAME-sS is a second specimen, from seed S, of the target of NAME).
+    groups = {}
+    for r in runs:
+        groups.setdefault(re.sub(r"-s\d+$", "", r["name"]), []).append(r)
+    means = sorted(tuple(sum(r[k] for r in g) / len(g) for k in KEYS) for g in groups.values())
+    for k, (key, style, colour, label) in enumerate(
+            (("phi_peak_deg", "o", "tab:blue", "ours, no area correction"),
+             ("phi_peak_area_corrected_deg", "s", "tab:orange", "ours, area corrected"))):
+        ax.plot(e0, [r[key] for r in runs], style, color=colour, alpha=0.55, label=label)
+        if len(runs) > len(groups):
+            label = f"{label}: mean of each target's specimens"
+        ax.plot([m[0] for m in means], [m[k + 1] for m in means], "-" if k == 0 else "--",
+                color=colour, label=label if len(runs) > len(groups) else None)
     ax.set_xlabel("initial void ratio e0 (start of shearing, 80 kPa)")
     ax.set_ylabel("peak angle of shearing resistance φ'peak (°)")
     ax.set_title(title, fontsize=10)
@@ -118,6 +145,11 @@ def main():
     runs = [load(d) for d in a.runs]
     paper = paper_targets(a.paper)
     print(table(runs, paper))
+    t = trend(runs, paper)
+    if t:
+        print(f"\ncorrected peak against e0, least squares over the {len(runs)} runs: "
+              f"{t[0] / 100:+.2f}° per 0.01 of e0; it enters the paper's band "
+              f"({paper['corrected'][0]:.1f}°) at e0 = {t[1]:.4f}")
     if a.figure:
         plot(runs, a.figure, paper, a.title)
         print(f"\nfigure: {a.figure}")
