@@ -52,6 +52,22 @@ mkdir -p "$tmp/not-a-run"
 check "e0 sweep: a folder without a run is refused" test $? -ne 0
 check "e0 sweep: the message names the missing file" grep -q "not-a-run/summary.json: missing" \
   "$tmp/e0-bad.txt"
+# The trend line: peaks 16.5, 15.5 and 14.5 at e0 0.60, 0.61 and 0.62 lie on -1° per 0.01,
+# which reaches the mono band's lower edge, 15.6°, at e0 0.609.
+trend_line() {
+  PYTHONPATH=$src/tools/validation /usr/bin/python3 - <<'PY'
+import e0_sweep as s
+runs = [{"initial_void_ratio": e, "phi_peak_area_corrected_deg": c}
+        for e, c in ((0.60, 16.5), (0.61, 15.5), (0.62, 14.5))]
+paper = s.paper_targets("mono")
+slope, e_in = s.trend(runs, paper)
+lo = paper["corrected"][0]
+ok = abs(slope + 100.0) < 1e-9 and abs(e_in - 0.609) < 1e-9
+ok = ok and abs(lo - 15.6) < 1e-12 and s.trend(runs[:2], paper) is None
+raise SystemExit(0 if ok else 1)
+PY
+}
+check "e0 sweep: the least-squares line and where it enters the band" trend_line
 
 [ $fail -gt 0 ] && cat "$tmp/report.txt" "$tmp/e0.txt"
 finish

@@ -9,7 +9,6 @@ tools/validation/run_e0_sweep.sh makes the runs and calls this.
 """
 import argparse
 import os
-import re
 import sys
 
 import numpy as np
@@ -82,9 +81,6 @@ def table(runs, paper):
     return "\n".join(lines)
 
 
-KEYS = ("initial_void_ratio", "phi_peak_deg", "phi_peak_area_corrected_deg")
-
-
 def trend(runs, paper):
     """The least-squares line of the corrected peak against e0 over every run, and the e0 at
     which it enters the paper's corrected band (None with fewer than three distinct e0)."""
@@ -110,20 +106,18 @@ def plot(runs, path, paper, title):
                      f"{paper['corrected_tol']}°")
     ax.axvspan(e0c - tol, e0c + tol, facecolor="none", edgecolor="0.8", hatch="//",
                linewidth=0.0, zorder=0, label=f"paper e0: {e0c} ± {tol}")
-    # Each run a point; the line joins the means of each generation target's runs (a run
-    # NAME-sS is a second specimen, from seed S, of the target of NAME).
-    groups = {}
-    for r in runs:
-        groups.setdefault(re.sub(r"-s\d+$", "", r["name"]), []).append(r)
-    means = sorted(tuple(sum(r[k] for r in g) / len(g) for k in KEYS) for g in groups.values())
-    for k, (key, style, colour, label) in enumerate(
-            (("phi_peak_deg", "o", "tab:blue", "ours, no area correction"),
-             ("phi_peak_area_corrected_deg", "s", "tab:orange", "ours, area corrected"))):
-        ax.plot(e0, [r[key] for r in runs], style, color=colour, alpha=0.55, label=label)
-        if len(runs) > len(groups):
-            label = f"{label}: mean of each target's specimens"
-        ax.plot([m[0] for m in means], [m[k + 1] for m in means], "-" if k == 0 else "--",
-                color=colour, label=label if len(runs) > len(groups) else None)
+    # Each run a point (a run NAME-sS is another specimen of NAME's target, from seed S); with
+    # three or more distinct e0, each angle's least-squares line over every run.
+    for key, style, line, colour, label in (
+            ("phi_peak_deg", "o", "-", "tab:blue", "ours, no area correction"),
+            ("phi_peak_area_corrected_deg", "s", "--", "tab:orange", "ours, area corrected")):
+        ys = [r[key] for r in runs]
+        ax.plot(e0, ys, style, color=colour, alpha=0.7, label=label)
+        if len(set(e0)) >= 3:
+            slope, icpt = np.polyfit(e0, ys, 1)
+            xs = np.array([min(e0), max(e0)])
+            ax.plot(xs, slope * xs + icpt, line, color=colour, linewidth=1.2,
+                    label=f"least squares: {slope / 100:+.2f}° per 0.01 of e0")
     ax.set_xlabel("initial void ratio e0 (start of shearing, 80 kPa)")
     ax.set_ylabel("peak angle of shearing resistance φ'peak (°)")
     ax.set_title(title, fontsize=10)
