@@ -53,7 +53,7 @@ check "e0 sweep: a folder without a run is refused" test $? -ne 0
 check "e0 sweep: the message names the missing file" grep -q "not-a-run/summary.json: missing" \
   "$tmp/e0-bad.txt"
 # The trend line: peaks 16.5, 15.5 and 14.5 at e0 0.60, 0.61 and 0.62 lie on -1° per 0.01,
-# which reaches the mono band's lower edge, 15.6°, at e0 0.609.
+# which reaches the mono band's lower edge, 15.6°, at e0 0.609; 10° lower, only at 0.509.
 trend_line() {
   PYTHONPATH=$src/tools/validation /usr/bin/python3 - <<'PY'
 import e0_sweep as s
@@ -64,6 +64,9 @@ slope, e_in = s.trend(runs, paper)
 lo = paper["corrected"][0]
 ok = abs(slope + 100.0) < 1e-9 and abs(e_in - 0.609) < 1e-9
 ok = ok and abs(lo - 15.6) < 1e-12 and s.trend(runs[:2], paper) is None
+# A line that reaches the band only far from the runs (here at e0 0.509): no crossing.
+far = [dict(r, phi_peak_area_corrected_deg=r["phi_peak_area_corrected_deg"] - 10.0) for r in runs]
+ok = ok and s.trend(far, paper)[1] is None
 raise SystemExit(0 if ok else 1)
 PY
 }

@@ -81,15 +81,23 @@ def table(runs, paper):
     return "\n".join(lines)
 
 
+REACH = 0.01  # trend(): how far beyond the runs' e0 the line's crossing is reported
+
+
 def trend(runs, paper):
-    """The least-squares line of the corrected peak against e0 over every run, and the e0 at
-    which it enters the paper's corrected band (None with fewer than three distinct e0)."""
+    """The least-squares line of the corrected peak against e0 over every run (its slope, in
+    degrees per unit of e0), and the e0 at which it reaches the lower edge of the paper's
+    corrected band, or None when that is more than REACH from the runs' e0 (a line that
+    crosses only far away says nothing). None with fewer than three distinct e0."""
     e0 = [r["initial_void_ratio"] for r in runs]
     if len(set(e0)) < 3:
         return None
     slope, icpt = np.polyfit(e0, [r["phi_peak_area_corrected_deg"] for r in runs], 1)
     lo = paper["corrected"][0]
-    return slope, (lo - icpt) / slope if slope != 0 else float("nan")
+    cross = (lo - icpt) / slope if slope != 0 else None
+    if cross is not None and not min(e0) - REACH <= cross <= max(e0) + REACH:
+        cross = None
+    return slope, cross
 
 
 def plot(runs, path, paper, title):
@@ -141,9 +149,11 @@ def main():
     print(table(runs, paper))
     t = trend(runs, paper)
     if t:
+        lo = paper["corrected"][0]
+        where = (f"it reaches the paper's band ({lo:.1f}°) at e0 = {t[1]:.4f}" if t[1] is not None else
+                 f"it does not reach the paper's band ({lo:.1f}°) within {REACH} of their e0")
         print(f"\ncorrected peak against e0, least squares over the {len(runs)} runs: "
-              f"{t[0] / 100:+.2f}° per 0.01 of e0; it enters the paper's band "
-              f"({paper['corrected'][0]:.1f}°) at e0 = {t[1]:.4f}")
+              f"{t[0] / 100:+.2f}° per 0.01 of e0; {where}")
     if a.figure:
         plot(runs, a.figure, paper, a.title)
         print(f"\nfigure: {a.figure}")
