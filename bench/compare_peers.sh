@@ -38,9 +38,8 @@ scene_for() {
 packing_for() {  # the peers' data file and top wall, without their extension
   case $1 in 4000|16000) echo "$SHARED/packings/packing_N$1" ;; *) echo "$LOGS/box/packing_$1" ;; esac
 }
-for N in $SIZES; do  # the larger boxes once, before the runs
-  case $N in 4000|16000) ;; *) scene_for "$N" > /dev/null || exit 2 ;; esac
-done
+declare -A scene  # each size's scene, the larger boxes written once, before the runs
+for N in $SIZES; do scene[$N]=$(scene_for "$N") || exit 2; done
 for rep in $(seq 1 "$REPS"); do
   for N in $SIZES; do
     P=$(packing_for "$N")
@@ -49,8 +48,9 @@ for rep in $(seq 1 "$REPS"); do
       L=$LOGS/${cfg}_N${N}_r${rep}
       case $cfg in
         ours_t1|ours_t2)
-          # The boxes' scenes already have their steps (steps_for) and sit beside their packings.
-          case $N in 4000|16000) sc=$(scene_for "$N") ;; *) sc=$LOGS/box/scene_$N.toml ;; esac
+          # The peer scenes get STEPS here; the boxes were written with their steps (steps_for)
+          # and sit beside their packings.
+          sc=${scene[$N]}
           if [ -n "${STEPS:-}" ] && [ "$sc" != "$LOGS/box/scene_$N.toml" ]; then sed "s/^steps = .*/steps = $S/; s|file = \"../../../shared|file = \"$ROOT/../shared|" "$sc" > "$L.toml"; sc=$L.toml; fi
           OMP_NUM_THREADS= "$BUILD/bin/dem" run "$sc" --threads "${cfg#ours_t}" --out "$L.run" --overwrite --quiet > "$L.log" 2>&1 ;;
         lammps-granular_np1) (cd "$SHARED/inputs/lammps" && lmp -in in.triax -var data "$P.data" -var nsteps "$S" -log "$L.log" -screen none) ;;

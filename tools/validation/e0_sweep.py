@@ -2,7 +2,9 @@
 """The peaks of triaxial runs against their initial void ratio (issue 5; docs/validation.md,
 "The peaks against the initial void ratio"): a markdown table of each run's e0, N0, peak
 angles with and without area correction, platen imbalance (summary.json's, the issue's check)
-and Table 1's e and N at 3.1% and 12.2% axial strain (interpolated, as the report does), and a plot of the peaks against e0 with the paper's bands.
+and Table 1's e and N at 3.1% and 12.2% axial strain (interpolated, as the report does); the
+least-squares line of the corrected peak against e0; and a plot of the peaks against e0 with
+the paper's bands and each angle's line.
     /usr/bin/python3 tools/validation/e0_sweep.py RUN_DIR... [--figure PNG]
 Each RUN_DIR is a `dem run` output folder of a triaxial scene (summary.json, macro.csv).
 tools/validation/run_e0_sweep.sh makes the runs and calls this.
@@ -84,17 +86,25 @@ def table(runs, paper):
 REACH = 0.01  # trend(): how far beyond the runs' e0 the line's crossing is reported
 
 
-def trend(runs, paper):
-    """The least-squares line of the corrected peak against e0 over every run (its slope, in
-    degrees per unit of e0), and the e0 at which it reaches the lower edge of the paper's
-    corrected band, or None when that is more than REACH from the runs' e0 (a line that
-    crosses only far away says nothing). None with fewer than three distinct e0."""
+def fit(runs, key):
+    """The least-squares line (slope in degrees per unit of e0, intercept) of the angle `key`
+    against e0 over every run; None with fewer than three distinct e0."""
     e0 = [r["initial_void_ratio"] for r in runs]
     if len(set(e0)) < 3:
         return None
-    slope, icpt = np.polyfit(e0, [r["phi_peak_area_corrected_deg"] for r in runs], 1)
-    lo = paper["corrected"][0]
-    cross = (lo - icpt) / slope if slope != 0 else None
+    return tuple(np.polyfit(e0, [r[key] for r in runs], 1))
+
+
+def trend(runs, paper):
+    """The corrected peak's line (fit) as its slope, and the e0 at which it reaches the lower
+    edge of the paper's corrected band, or None when that is more than REACH from the runs'
+    e0 (a line that crosses only far away says nothing). None with fewer than three e0."""
+    line = fit(runs, "phi_peak_area_corrected_deg")
+    if line is None:
+        return None
+    slope, icpt = line
+    e0 = [r["initial_void_ratio"] for r in runs]
+    cross = (paper["corrected"][0] - icpt) / slope if slope != 0 else None
     if cross is not None and not min(e0) - REACH <= cross <= max(e0) + REACH:
         cross = None
     return slope, cross
@@ -119,10 +129,10 @@ def plot(runs, path, paper, title):
     for key, style, line, colour, label in (
             ("phi_peak_deg", "o", "-", "tab:blue", "ours, no area correction"),
             ("phi_peak_area_corrected_deg", "s", "--", "tab:orange", "ours, area corrected")):
-        ys = [r[key] for r in runs]
-        ax.plot(e0, ys, style, color=colour, alpha=0.7, label=label)
-        if len(set(e0)) >= 3:
-            slope, icpt = np.polyfit(e0, ys, 1)
+        ax.plot(e0, [r[key] for r in runs], style, color=colour, alpha=0.7, label=label)
+        line_fit = fit(runs, key)
+        if line_fit:
+            slope, icpt = line_fit
             xs = np.array([min(e0), max(e0)])
             ax.plot(xs, slope * xs + icpt, line, color=colour, linewidth=1.2,
                     label=f"least squares: {slope / 100:+.2f}° per 0.01 of e0")
@@ -150,7 +160,8 @@ def main():
     t = trend(runs, paper)
     if t:
         lo = paper["corrected"][0]
-        where = (f"it reaches the paper's band ({lo:.1f}°) at e0 = {t[1]:.4f}" if t[1] is not None else
+        where = (f"it reaches the paper's band ({lo:.1f}°) at e0 = {t[1]:.4f}"
+                 if t[1] is not None else
                  f"it does not reach the paper's band ({lo:.1f}°) within {REACH} of their e0")
         print(f"\ncorrected peak against e0, least squares over the {len(runs)} runs: "
               f"{t[0] / 100:+.2f}° per 0.01 of e0; {where}")
